@@ -1,0 +1,3 @@
+from fabkit.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,1 @@
+"""LCE design: director patterns, the actuated metric and director-following print paths."""

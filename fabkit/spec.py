@@ -55,7 +55,6 @@ SECTIONS: dict[str, dict[str, Field]] = {
     "shape": {
         "samples_l": F(int, 121, lo=3, hi=20001, doc="mesh samples along the seam"),
         "samples_v": F(int, 9, lo=2, hi=2001, doc="mesh samples along each ruling"),
-        "branch": F(str, "paper", choices=("paper", "other"), doc="isometric branch (sign of alpha)"),
         "formats": F("strs", ["ply", "obj", "stl"], choices=("ply", "obj", "stl"), doc="mesh formats"),
         "plot": F(bool, True, doc="write PNG previews"),
         "table_points": F(int, 61, lo=2, hi=10001, doc="rows of the isometry-family table"),

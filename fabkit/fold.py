@@ -1,0 +1,182 @@
+"""From a recipe to the fold every stage talks about: the two flanks' kappa_g(l) and widths, the class,
+and the state (fold-line curvature and angles) the recipe asks for. Shared by the runner (summary.json)
+and the shape stage, so both report the same numbers.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from fabkit.errors import SpecError
+from fabkit.geometry import kinematics as kin
+
+
+@dataclass(frozen=True)
+class ResolvedFold:
+    kappa_g: tuple[Callable, Callable]  # vectorised kappa_g_i(l), 1/mm
+    widths: tuple[float, float]
+    length: float
+    uniform: bool
+    fold_class: str
+    source: str  # "recipe" | "lce" (actuated, from the director closed form or stage)
+
+    def kappa_g0(self) -> tuple[float, float]:
+        return tuple(float(np.asarray(f(np.array([0.0])))[0]) for f in self.kappa_g)
+
+    def bound(self, l) -> np.ndarray:
+        return kin.kappa_bound(self.kappa_g[0](l), self.kappa_g[1](l))
+
+
+def _const(v: float):
+    return lambda l, v=float(v): np.full(np.shape(l), v)
+
+
+def lce_arc_kappa_g(lambda_par: float, lambda_perp: float, w: float) -> tuple[float, float, float]:
+    """Actuated geodesic curvatures of the arc strip psi_c(y) = 1/2 arccos(2y/w - 1) and its actuated width.
+
+    (kappa_g_outer at the psi = pi/2 edge, kappa_g_inner at the psi = 0 edge, width). Signs follow the
+    paper (kappa_g > 0 when the curvature vector points into the strip). The width is the annulus'
+    outer minus inner radius, 1/kappa_outer + 1/kappa_inner = 2 w l_par l_perp / (l_par + l_perp); it is the
+    geodesic distance between the edges, shorter than the actuated image of a line x = const, which is
+    not radial because the actuated metric has a shear term.
+    """
+    lp, lt = lambda_par, lambda_perp
+    k_out = (lt**2 - lp**2) / (2 * w * lp * lt**2)
+    k_in = (lp**2 - lt**2) / (2 * w * lp**2 * lt)
+    return k_out, k_in, 1.0 / k_out + 1.0 / k_in
+
+
+def lce_fold(pattern: str, lambda_par: float, lambda_perp: float, w: float) -> tuple[tuple[float, float], tuple[float, float]]:
+    """(kappa_g pair, widths) of the interface of the four ICF pairings (SI sec. 4).
+
+    S+: two arc strips joined on their outer edges; S-: on their inner edges; A+ / A-: an arc strip's
+    outer / inner edge joined to a uniform strip (a straight edge, kappa_g = 0, actuated width w times the
+    stretch across it: l_par for a director across the strip (A+: psi = pi/2), l_perp for psi = 0 (A-)).
+    """
+    k_out, k_in, wa = lce_arc_kappa_g(lambda_par, lambda_perp, w)
+    if pattern == "S+":
+        return (k_out, k_out), (wa, wa)
+    if pattern == "S-":
+        return (k_in, k_in), (wa, wa)
+    if pattern == "A+":
+        return (0.0, k_out), (w * lambda_par, wa)
+    if pattern == "A-":
+        return (0.0, k_in), (w * lambda_perp, wa)
+    raise SpecError("fold.lce.pattern", f"{pattern!r} is not a single homogeneous ICF; allowed here: S+, S-, A+, A-")
+
+
+def resolve_fold(spec, director=None) -> ResolvedFold | None:
+    """The fold of a recipe; for LCE recipes the actuated one (director stage result if given).
+
+    Returns None for LCE patterns that are not a single ICF (gripper, imported patterns)."""
+    f = spec.fold
+    if f.flanks:
+        fl = f.flanks
+        ls = np.linspace(0.0, f.length, 201)
+        k1, k2 = fl[0].kappa_g(ls), fl[1].kappa_g(ls)
+        uniform = fl[0].uniform and fl[1].uniform
+        cls = kin.classify(k1[0], k2[0]) if uniform else kin.classify_along(k1, k2, tol=1e-6)
+        return ResolvedFold((fl[0].kappa_g, fl[1].kappa_g), (fl[0].width, fl[1].width), f.length, uniform, cls, "recipe")
+    if director is not None and getattr(director, "fold_kappa_g", None) is not None:
+        kg, ws = director.fold_kappa_g, director.fold_widths
+    elif f.lce is not None and f.lce.pattern in ("S+", "S-", "A+", "A-"):
+        kg, ws = lce_fold(f.lce.pattern, *spec.lambdas(), f.lce.width)
+    else:
+        return None
+    # the fold line's length after actuation: the interface edge stretches with the director there
+    L = f.length * _interface_stretch(spec, director)
+    return ResolvedFold((_const(kg[0]), _const(kg[1])), (float(ws[0]), float(ws[1])), L, True,
+                        kin.classify(kg[0], kg[1]), "lce")
+
+
+def _interface_stretch(spec, director) -> float:
+    """Stretch along the interface: it carries psi = pi/2 (S+, A+: stretch l_perp) or psi = 0 (S-, A-: l_par)."""
+    if director is not None and "interface_stretch" in getattr(director, "meta", {}):
+        return float(director.meta["interface_stretch"])
+    lp, lt = spec.lambdas()
+    return lt if spec.fold.lce.pattern in ("S+", "A+") else lp
+
+
+@dataclass(frozen=True)
+class ResolvedState:
+    mode: str
+    kappa: float | None  # at l = 0, 1/mm (None: not computed in this run)
+    alpha: tuple[float, float] | None
+    branch: str
+    equilibrium: object = None  # EquilibriumResult when mode == equilibrium
+
+
+def resolve_state(spec, fold: ResolvedFold | None, need_profile: bool = False) -> ResolvedState:
+    """The fold-line curvature at l = 0 for the recipe's state.
+
+    equilibrium: homogeneous folds use the mechanics closed form (about a microsecond); inhomogeneous ones
+    minimise over kappa(l), tau(l) only when need_profile (the shape stage), since nothing else needs it.
+    """
+    st = spec.state
+    if fold is None:
+        return ResolvedState(st.mode, None, None, st.branch)
+    kg1, kg2 = fold.kappa_g0()
+    bound = float(kin.kappa_bound(kg1, kg2))
+    eq = None
+    if st.mode == "kappa":
+        k = st.value
+        lmax = np.linspace(0, fold.length, 401)
+        worst = float(np.max(fold.bound(lmax)))
+        if k < worst * (1 - 1e-12):
+            raise SpecError("state.kappa", f"got {k!r}; below the kinematic bound max|kappa_g| = {worst:.6g} /mm")
+    elif st.mode == "least_curved":
+        k = bound
+    elif st.mode == "fold_angle":
+        try:
+            k = float(kin.kappa_for_fold_angle(kg1, kg2, st.value, st.branch))
+        except ValueError as exc:
+            raise SpecError("state.fold_angle_deg", str(exc)) from None
+    else:
+        if not fold.uniform and not need_profile:
+            return ResolvedState(st.mode, None, None, st.branch)
+        eq = equilibrium(spec, fold)
+        if not eq.success:
+            raise SpecError("state.mode", f"equilibrium not found: {eq.message}")
+        k = float(np.atleast_1d(eq.kappa)[0])
+    if bound == 0.0 and k == 0.0:
+        raise SpecError("state", "two straight flanks: give state.kappa (a straight crease has no curvature to pick)")
+    a1, a2 = kin.alphas(kg1, kg2, k, st.branch)
+    return ResolvedState(st.mode, k, (float(a1), float(a2)), st.branch, eq)
+
+
+def equilibrium(spec, fold: ResolvedFold):
+    """Equilibrium of the recipe's hinge model (mechanics module, imported only when asked for)."""
+    from fabkit.mechanics import equilibrium as eqm
+
+    f = spec.fold
+    if fold.uniform:
+        kg1, kg2 = fold.kappa_g0()
+        return eqm.homogeneous(kg1, kg2, fold.widths[0], fold.widths[1], f.hinge, f.thickness, spec.material)
+    return eqm.inhomogeneous(spec.fold.flanks[0], spec.fold.flanks[1], fold.length, f.hinge, f.thickness, spec.material)
+
+
+def summary(spec, fold: ResolvedFold | None, state: ResolvedState) -> dict:
+    """The fold and state blocks of summary.json (radians, 1/mm, mm)."""
+    out = {"recipe": spec.name}
+    if fold is None:
+        out["fold"] = {"class": "general", "kappa_g": None, "widths": None, "length": spec.fold.length,
+                       "pattern": spec.fold.lce.pattern if spec.fold.lce else None}
+    else:
+        kg = fold.kappa_g0()
+        out["fold"] = {"class": fold.fold_class, "kappa_g": [kg[0], kg[1]], "widths": list(fold.widths),
+                       "length": fold.length, "uniform": fold.uniform, "source": fold.source,
+                       "gauss_bonnet_rate": kg[0] + kg[1]}
+    s = {"mode": state.mode, "branch": state.branch}
+    if state.kappa is not None:
+        s.update(kappa=state.kappa, alpha=list(state.alpha), fold_angle=state.alpha[0] - state.alpha[1])
+    out["state"] = s
+    if state.equilibrium is not None:
+        e = state.equilibrium
+        out["equilibrium"] = {"kappa": float(np.atleast_1d(e.kappa)[0]),
+                              "alpha": [float(np.atleast_1d(a)[0]) for a in e.alpha],
+                              "energy_density": float(np.atleast_1d(e.energy_density)[0]),
+                              "hinge": e.hinge}
+    return out
+

@@ -1,0 +1,1 @@
+"""Geometry core: kinematics, plane and space curves, isometric ruled surfaces."""

@@ -1,0 +1,46 @@
+"""shape stage: fold angles, rulings and the 3D isometric surface at the recipe's state."""
+from __future__ import annotations
+
+import numpy as np
+
+from fabkit import fold as foldmod
+from fabkit.errors import SpecError
+from fabkit.geometry.shape import predict
+from fabkit.io.common import write_csv
+from fabkit.io.mesh import write_mesh
+from fabkit.stages.base import StageContext, StageResult
+
+
+def run(ctx: StageContext) -> StageResult:
+    spec, out = ctx.spec, ctx.out
+    director = ctx.upstream["director"].data if "director" in ctx.upstream else None
+    fold = foldmod.resolve_fold(spec, director)
+    if fold is None:
+        raise SpecError("stages", "the shape stage needs a single fold (flanks, or fold.lce.pattern S+/S-/A+/A-); "
+                                  "use the simulate stage for multi-fold patterns")
+    state = foldmod.resolve_state(spec, fold, need_profile=True)
+    pred = predict(spec, fold, state)
+    st = spec.settings("shape")
+    files = []
+    verts, faces, fid = pred.surface.mesh()
+    for fmt in st.formats:
+        files.append(write_mesh(out / f"fold.{fmt}", verts, faces, fmt))
+    s = pred.surface
+    f1, f2 = s.flanks
+    files.append(write_csv(out / "rulings.csv",
+                           ["l", "kappa", "tau", "kappa_g1", "kappa_g2", "alpha1", "alpha2", "fold_angle",
+                            "beta1", "beta2", "ruling_length1", "ruling_length2"],
+                           [s.curve.l, s.curve.kappa, s.curve.tau, f1.kappa_g, f2.kappa_g, f1.alpha, f2.alpha,
+                            f1.alpha - f2.alpha, f1.beta, f2.beta, f1.V0, f2.V0]))
+    if pred.family is not None:
+        k, a1, a2, fa = pred.family
+        files.append(write_csv(out / "isometry_family.csv", ["kappa", "alpha1", "alpha2", "fold_angle"], [k, a1, a2, fa]))
+    if st.plot:
+        from fabkit.io import plots
+
+        title = f"{spec.name}: {fold.fold_class}, |kappa| = {state.kappa:.4g} /mm, fold angle {np.degrees(state.alpha[0] - state.alpha[1]):.1f} deg"
+        files.append(plots.plot_surface(out / "fold.png", verts, faces, fid, title))
+        if pred.family is not None:
+            files.append(plots.plot_family(out / "isometry_family.png", k, a1, a2, state.kappa, f"{spec.name}: isometry family"))
+    summary = {"shape": {"vertices": int(len(verts)), "triangles": int(len(faces)), "branch": state.branch, **pred.figures}}
+    return StageResult(files, summary, pred)

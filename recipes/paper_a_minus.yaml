@@ -1,0 +1,13 @@
+# Asymmetric negative (A-): a 127.2 x 13 mm strip taped to the inner arc (40.5 mm) of an annulus.
+# Paper model of the SI ("Curved Folds on Paper Models"): 0.25 mm craft paper, seam 127.2 mm (a half circle).
+name: paper_a_minus
+fold:
+  length: 127.2
+  flanks:
+    - {shape: strip, width: 13}
+    - {shape: annulus, seam: inner, radius: 40.5, width: 13}
+  hinge: {model: free}
+  thickness: 0.25
+material: {preset: paper}
+state: {kappa: 0.035}
+stages: [shape]

@@ -1,0 +1,9 @@
+#!/bin/sh
+# Create .venv in the repo (if missing) and install fabkit with its test extras into it.
+set -e
+cd "$(dirname "$0")/.."
+if [ ! -x .venv/bin/python ]; then
+  python3 -m venv .venv
+fi
+.venv/bin/python -m pip install --quiet --disable-pip-version-check --upgrade pip >/dev/null 2>&1 || true
+.venv/bin/python -m pip install --quiet --disable-pip-version-check -e ".[test]"

@@ -367,6 +367,9 @@ def validate_section(data, schema: dict[str, Field], path: str) -> dict:
     out = {}
     for key, f in schema.items():
         p = f"{path}.{key}"
+        if isinstance(f.kind, dict) and data.get(key) is None:  # nested section: its own defaults
+            out[key] = validate_section({}, f.kind, p)
+            continue
         if key not in data or data[key] is None and f.default is not REQUIRED:
             if f.default is REQUIRED:
                 raise SpecError(p, "missing" + (f"; allowed: {', '.join(map(str, f.choices))}" if f.choices else ""))

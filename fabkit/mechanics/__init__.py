@@ -1,0 +1,1 @@
+"""Mechanics: flank and ridge energies, equilibrium shape selection, ridge relaxation."""

@@ -1,0 +1,53 @@
+"""FOLD 1.2 (JSON) writer: crease pattern frame plus a folded-form frame inheriting its topology."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from fabkit import __version__
+from fabkit.io.common import require_finite, write_text
+
+
+def _r(a, nd=6):
+    """Rounded nested lists (fixed precision keeps files small and byte-stable)."""
+    return np.round(np.asarray(a, float), nd).tolist()
+
+
+def write_fold(path, model: dict, title: str) -> str:
+    """model: vertices_2d, vertices_3d, edges, assignment, faces, fold_angle_deg, seam_pairs, edge_kappa_g,
+    class, kappa (float or None when it varies along the seam)."""
+    V2, V3 = model["vertices_2d"], model["vertices_3d"]
+    require_finite(str(path), V2, V3, model["fold_angle_deg"])
+    kg = [None if k is None else round(float(k), 9) for k in model["edge_kappa_g"]]
+    doc = {
+        "file_spec": 1.2,
+        "file_creator": f"fabkit {__version__}",
+        "file_classes": ["singleModel"],
+        "file_title": title,
+        "frame_title": "crease pattern",
+        "frame_classes": ["creasePattern"],
+        "frame_attributes": ["2D"],
+        "frame_unit": "mm",
+        "vertices_coords": _r(V2),
+        "edges_vertices": np.asarray(model["edges"], int).tolist(),
+        "edges_assignment": list(model["assignment"]),
+        "edges_foldAngle": [0.0] * len(model["assignment"]),
+        "faces_vertices": np.asarray(model["faces"], int).tolist(),
+        "edges_fabkit:geodesicCurvature": kg,
+        "fabkit:foldClass": model["class"],
+        "fabkit:seamJoined": bool(model["joined"]),
+        "fabkit:seamVertexPairs": np.asarray(model["seam_pairs"], int).reshape(-1, 2).tolist(),
+        "file_frames": [{
+            "frame_title": "folded state",
+            "frame_classes": ["foldedForm"],
+            "frame_attributes": ["3D"],
+            "frame_parent": 0,
+            "frame_inherit": True,
+            "frame_unit": "mm",
+            "vertices_coords": _r(V3),
+            "edges_foldAngle": _r(model["fold_angle_deg"], 6),
+            "fabkit:kappa": model["kappa"],
+        }],
+    }
+    return write_text(path, json.dumps(doc, indent=1) + "\n")

@@ -79,6 +79,9 @@ SECTIONS: dict[str, dict[str, Field]] = {
     "director": {
         "grid": F(float, 0.05, gt=0, hi=5.0, doc="grid spacing of the written director field, mm"),
         "plot": F(bool, True, doc="write the PNG line-field plot"),
+        "plot_spacing": F(float, 0.0, lo=0, hi=50.0, doc="line spacing of the PNG line field, mm (0 = auto)"),
+        "check": F(bool, True, doc="recompute the fold's kappa_g and widths from the sampled metric (summary)"),
+        "vector_slicer": F(bool, False, doc="also write the pattern as a Vector Slicer directory on the grid"),
     },
     # --- print (LCE print settings shared by toolpath and gcode) ---
     "print": {
@@ -186,8 +189,16 @@ LCE: dict[str, Field] = {
     "arm_width": F(float, 12.0, gt=0, doc="gripper arm width, mm"),
     "span": F(float, 48.0, gt=0, doc="gripper span tip to tip, mm"),
     "arms": F(int, 4, lo=2, hi=12, doc="gripper arms"),
-    "centre": F(str, "square", choices=("square", "uniaxial"), doc="gripper centre where the arms meet"),
-    "directory": F(str, "", doc="Vector Slicer pattern directory (pattern: vector_slicer)"),
+    "centre": F(str, "mitre", choices=("mitre",),
+                doc="gripper centre: each arm's pattern continued to the centre and cut along the bisectors "
+                    "between neighbouring arms (every interface mirrors the two directors)"),
+    "arm_fold": F(str, "A+", choices=("A+", "A-"),
+                  doc="gripper arm folds: A+ middle director across the arm, arcs' outer edges on the interfaces; "
+                      "A- middle director along the arm, arcs' inner edges on the interfaces"),
+    "directory": F(str, "", doc="Vector Slicer pattern directory (pattern: vector_slicer), relative to the recipe"),
+    "pixel": F(float, None, gt=0, hi=100, doc="Vector Slicer pattern pixel size, mm (pattern: vector_slicer)"),
+    "rows": F(str, "x", choices=("x", "y"),
+              doc="Vector Slicer CSV rows index x (its table[x][y] layout) or y (row j = y index)"),
 }
 
 FOLD_CLASSES = ("origami", "S+", "S-", "A+", "A-", "general")

@@ -1,0 +1,335 @@
+"""Director patterns that actuate into intrinsically curved folds (paper Fig. 5C, SI sec. 4; Fig. 7).
+
+Straight folds (S+, S-, A+, A-): a strip 0 <= x <= L (fold.length) of total width 2 W (W = fold.lce.width)
+with the interface on y = 0, flank 1 on -W < y < 0 and flank 2 on 0 < y < W. Each flank is described in
+its own frame (interface along +x, flank on the side d > 0 of it, d = distance from the interface) by a
+profile f(d), and flank 1 is the mirror image of that frame: psi(y) = f2(y) for y > 0, -f1(-y) for y < 0.
+
+* 'outer' arc:   f(d) = psi_c(d)     = 1/2 arccos(2d/W - 1): director across the interface (pi/2) there,
+                 along it at the free edge. The interface is the annulus' outer (long) edge.
+* 'inner' arc:   f(d) = psi_c(W - d): director along the interface, across at the free edge.
+* uniform theta: f(d) = theta.
+
+S+ = outer | outer, S- = inner | inner, A+ = uniform pi/2 | outer, A- = uniform 0 | inner. The director is
+continuous across the interface in every case (pi/2 and -pi/2 are one director), so the two sides agree
+on its actuated length (lambda_perp L for S+/A+, lambda_par L for S-/A-). Fold kappa_g pair = the
+interface's actuated geodesic curvature seen from each flank, positive when the curvature vector
+points into that flank (metric.py): S+ (k_out, k_out), S- (k_in, k_in), A+ (0, k_out), A- (0, k_in),
+with k_out > 0 > k_in when lambda_perp > lambda_par. With lambda_par > lambda_perp the signs swap and
+the class reported (from the signs, not the pattern name) swaps with them.
+
+Gripper (Fig. 7): `arms` arms at angles phi_k = 2 pi k / n, each a rectangle 0 <= s <= R = span/2,
+|t| <= A/2 (A = arm_width) in its frame (s along the arm, t across). An arm is a uniaxial middle strip
+|t| < m/2, m = A - 2 a (a = fold.lce.width), between two Gauss-flat arc strips of width a, mirror images
+of each other about the arm's axis. arm_fold A+ (default, the paper's "strong asymmetric positive folds"):
+middle director across the arm (pi/2 in the arm frame), arcs with their outer edge on the interfaces
+t = +-m/2; A- : middle director along the arm, arcs' inner edges on the interfaces. Either way the
+director is continuous across both interfaces of an arm (two A+ or A- folds per arm).
+
+Centre ('mitre'): every arm's pattern (a function of t only) is continued into the centre, and the
+plane is split between the arms by the bisectors at phi_k + pi/n (the arm owning a point is the one whose
+axis is nearest in polar angle). Because each arm is mirror symmetric about its axis, arm k+1 is the
+mirror image of arm k in their bisector, so along each mitre the two directors are reflections of one
+another in the mitre line: the interface bisects the two directors and both sides give it the same
+actuated length at every point (metric compatible, checked in tests). The mitre lines run from the
+centre to the inner corners P_k = (A/2) / sin(pi/n) e(phi_k + pi/n); inside the regular n-gon of the
+P_k (a square of side A for 4 arms) the uniaxial middle strips of neighbouring arms meet on them.
+Needs R > A / (2 tan(pi/n)) (arms longer than the centre polygon).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from fabkit.errors import SpecError
+from fabkit.lce import metric as M
+from fabkit.lce.field import DirectorField
+
+STRIP_FLANKS = {  # (flank 1, flank 2) profiles
+    "S+": (("outer", None), ("outer", None)),
+    "S-": (("inner", None), ("inner", None)),
+    "A+": (("uniform", math.pi / 2), ("outer", None)),
+    "A-": (("uniform", 0.0), ("inner", None)),
+}
+
+
+def wrap(psi):
+    """Headless angle to [-pi/2, pi/2)."""
+    return psi - np.pi * np.floor(psi / np.pi + 0.5)
+
+
+def profile(kind: str, w: float, theta: float | None = None):
+    """f(d): director angle at distance d from the interface, in the flank's own frame."""
+    if kind == "outer":
+        return lambda d: M.arc_psi(d, w)
+    if kind == "inner":
+        return lambda d: M.arc_psi(w - np.asarray(d, float), w)
+    th = float(theta)
+    return lambda d: np.full(np.shape(d), th)
+
+
+def flank_closed_form(kind: str, w: float, lam_par: float, lam_perp: float, theta: float | None = None):
+    """(kappa_g of the interface, kappa_g of the free edge, actuated width), each kappa_g seen from the flank."""
+    k_out, k_in = M.arc_edges(w, lam_par, lam_perp)
+    if kind == "outer":
+        return k_out, k_in, M.arc_width(w, lam_par, lam_perp)
+    if kind == "inner":
+        return k_in, k_out, M.arc_width(w, lam_par, lam_perp)
+    return 0.0, 0.0, M.uniform_width(w, theta, lam_par, lam_perp)
+
+
+def classify(kg1: float, kg2: float) -> str:
+    """Fold class from the kappa_g pair: the lead's kinematics.classify when present, else the same sign rule."""
+    try:
+        from fabkit.geometry.kinematics import classify as kin_classify
+    except ImportError:  # the foundation is not there yet: same rule, tolerance relative to max |kappa_g|
+        s = max(abs(kg1), abs(kg2))
+        if s == 0 or abs(kg1 + kg2) <= 1e-9 * s:
+            return "origami"
+        if abs(kg1 - kg2) <= 1e-9 * s:
+            return "S+" if kg1 > 0 else "S-"
+        return "A+" if kg1 + kg2 > 0 else "A-"
+    return kin_classify(kg1, kg2, tol=1e-9)
+
+
+def _line(p0, p1, step: float = 0.1) -> np.ndarray:
+    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
+    n = max(2, int(math.ceil(np.hypot(*(p1 - p0)) / step)) + 1)
+    s = np.linspace(0.0, 1.0, n)[:, None]
+    return (1 - s) * p0 + s * p1
+
+
+# ---------------------------------------------------------------------------------------------
+# Straight folds
+# ---------------------------------------------------------------------------------------------
+def strip_fold(pattern: str, width: float, length: float, lam_par: float, lam_perp: float) -> DirectorField:
+    """S+, S-, A+ or A- on 0 <= x <= length, -width <= y <= width, interface y = 0."""
+    from shapely.geometry import box
+
+    if pattern not in STRIP_FLANKS:
+        raise SpecError("fold.lce.pattern", f"got {pattern!r}; allowed: {', '.join(STRIP_FLANKS)}")
+    (k1, t1), (k2, t2) = STRIP_FLANKS[pattern]
+    W, L = float(width), float(length)
+    f1, f2 = profile(k1, W, t1), profile(k2, W, t2)
+
+    def flank1(x, y):
+        x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+        return -f1(-y)
+
+    def flank2(x, y):
+        x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+        return f2(y)
+
+    def angle(x, y):
+        x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+        return np.where(y < 0, -f1(-y), f2(y))
+
+    c1 = flank_closed_form(k1, W, lam_par, lam_perp, t1)
+    c2 = flank_closed_form(k2, W, lam_par, lam_perp, t2)
+    kg, widths = (float(c1[0]), float(c2[0])), (float(c1[2]), float(c2[2]))
+    cls = classify(*kg)
+    stretch = lam_perp if k2 == "outer" else lam_par  # director across (pi/2) or along (0) the interface
+    meta = {
+        "pattern": pattern, "lambdas": (lam_par, lam_perp), "strip_width": W, "length": L,
+        "flanks": ((k1, t1), (k2, t2)), "free_edge_kappa_g": (float(c1[1]), float(c2[1])),
+        "interface_stretch": stretch, "seam_length": stretch * L,
+        "sides": (("flank1", "flank2"),), "side_angle": {"flank1": flank1, "flank2": flank2},
+    }
+    return DirectorField(domain=box(0.0, -W, L, W), angle=angle, interfaces=(_line((0.0, 0.0), (L, 0.0)),),
+                         regions=(("flank1", box(0.0, -W, L, 0.0)), ("flank2", box(0.0, 0.0, L, W))),
+                         fold_kappa_g=kg, fold_widths=widths, fold_class=cls, meta=meta)
+
+
+def strip_numeric(field: DirectorField, ny: int = 801) -> dict:
+    """The straight fold's kappa_g pair, free-edge kappa_g and widths recomputed from the sampled metric
+    of each flank alone (Christoffel symbols on a grid, direct minimisation of the width)."""
+    lp, lt = field.meta["lambdas"]
+    W, L = field.meta["strip_width"], field.meta["length"]
+    xs = np.linspace(0.25 * L, 0.75 * L, 9)
+    out = {"kappa_g": [], "free_edge_kappa_g": [], "widths": []}
+    for name, (y0, y1), sign in (("flank1", (-W, 0.0), -1.0), ("flank2", (0.0, W), 1.0)):
+        fn = field.meta["side_angle"][name]
+        sm = M.SampledMetric(fn, 0.0, L, y0, y1, 9, ny, lp, lt)
+        k_at = {y: float(np.median(sm.geodesic_curvature(np.column_stack([xs, np.full(len(xs), y)]))))
+                for y in (y0, y1)}
+        # traversal along +x: kappa_g > 0 means towards +y, which points into flank 2 and out of flank 1
+        out["kappa_g"].append(sign * k_at[0.0])
+        out["free_edge_kappa_g"].append(-k_at[y1] if sign > 0 else k_at[y0])
+        out["widths"].append(M.distance_across(lambda y, fn=fn: fn(0.0, y), y0, y1, lp, lt, n=256))
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# Gripper
+# ---------------------------------------------------------------------------------------------
+def arm_profile(m: float, a: float, arm_fold: str):
+    """Director angle in the arm frame as a function of t, and the per-region pieces."""
+    if arm_fold == "A+":
+        mid, arc = math.pi / 2, profile("outer", a)
+    else:
+        mid, arc = 0.0, profile("inner", a)
+    h = 0.5 * m
+
+    def middle(t):
+        return np.full(np.shape(t), mid)
+
+    def plus(t):
+        return arc(np.asarray(t, float) - h)
+
+    def minus(t):
+        return -arc(-np.asarray(t, float) - h)
+
+    def full(t):
+        t = np.asarray(t, float)
+        return np.where(t > h, plus(t), np.where(t < -h, minus(t), mid))
+
+    return full, {"middle": middle, "plus": plus, "minus": minus}
+
+
+def gripper(arms: int, arm_width: float, span: float, arc_width: float, arm_fold: str,
+            lam_par: float, lam_perp: float, centre: str = "mitre") -> DirectorField:
+    from shapely import affinity
+    from shapely.geometry import Polygon, box
+    from shapely.ops import unary_union
+
+    n, A, R, a = int(arms), float(arm_width), 0.5 * float(span), float(arc_width)
+    m = A - 2 * a
+    if m <= 0:
+        raise SpecError("fold.lce.width", f"got {a!r}; the two arc strips must leave a middle strip: allowed < arm_width/2 = {A / 2:g}")
+    apothem = 0.5 * A / math.tan(math.pi / n)
+    if R <= apothem + 1e-9:
+        raise SpecError("fold.lce.span", f"got {span!r}; arms must reach beyond the centre polygon: allowed > {2 * apothem:.6g} mm")
+    if centre != "mitre":
+        raise SpecError("fold.lce.centre", f"got {centre!r}; allowed: mitre")
+    full, pieces = arm_profile(m, a, arm_fold)
+    step = 2 * math.pi / n
+    phis = [k * step for k in range(n)]
+
+    def to_arm(x, y, phi):
+        c, s = math.cos(phi), math.sin(phi)
+        return x * c + y * s, -x * s + y * c
+
+    def angle(x, y):
+        x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+        k = np.floor((np.arctan2(y, x) + 0.5 * step) / step) % n  # mitre partition = nearest arm axis
+        phi = k * step
+        t = -x * np.sin(phi) + y * np.cos(phi)
+        return wrap(phi + full(t))
+
+    side_angle, regions, interfaces, sides = {}, [], [], []
+    big = 4.0 * (R + A)
+    for k, phi in enumerate(phis):
+        def arm_fn(x, y, phi=phi):
+            _, t = to_arm(np.asarray(x, float), np.asarray(y, float), phi)
+            return wrap(phi + full(t))
+        side_angle[f"arm{k}"] = arm_fn
+        angs = np.linspace(phi - 0.5 * step, phi + 0.5 * step, 17)
+        wedge = Polygon([(0.0, 0.0)] + [(big * math.cos(u), big * math.sin(u)) for u in angs])
+        for name, (t0, t1) in (("minus", (-A / 2, -m / 2)), ("middle", (-m / 2, m / 2)), ("plus", (m / 2, A / 2))):
+            band = affinity.rotate(box(0.0, t0, R, t1), phi, origin=(0.0, 0.0), use_radians=True)
+            regions.append((f"arm{k}.{name}", band.intersection(wedge)))
+
+            def region_fn(x, y, phi=phi, f=pieces[name]):
+                _, t = to_arm(np.asarray(x, float), np.asarray(y, float), phi)
+                return wrap(phi + f(t))
+            side_angle[f"arm{k}.{name}"] = region_fn
+        c, s = math.cos(phi), math.sin(phi)
+        for tt, pair in ((m / 2, (f"arm{k}.middle", f"arm{k}.plus")), (-m / 2, (f"arm{k}.minus", f"arm{k}.middle"))):
+            s0 = abs(tt) / math.tan(0.5 * step) if n > 2 else 0.0
+            p0 = (s0 * c - tt * s, s0 * s + tt * c)
+            p1 = (R * c - tt * s, R * s + tt * c)
+            interfaces.append(_line(p0, p1))
+            sides.append(pair)
+    corners = []
+    for k, phi in enumerate(phis):
+        rc = 0.5 * A / math.sin(0.5 * step)
+        u = phi + 0.5 * step
+        corners.append((rc * math.cos(u), rc * math.sin(u)))
+        if n > 2:  # for two arms the "mitre" is a line of continuous director, not an interface
+            interfaces.append(_line((0.0, 0.0), corners[-1]))
+            sides.append((f"arm{k}", f"arm{(k + 1) % n}"))
+    domain = unary_union([affinity.rotate(box(0.0, -A / 2, R, A / 2), phi, origin=(0.0, 0.0), use_radians=True)
+                          for phi in phis])
+    k_out, k_in = M.arc_edges(a, lam_par, lam_perp)
+    if arm_fold == "A+":
+        kg, widths, stretch = (0.0, k_out), (lam_par * m, M.arc_width(a, lam_par, lam_perp)), lam_perp
+    else:
+        kg, widths, stretch = (0.0, k_in), (lam_perp * m, M.arc_width(a, lam_par, lam_perp)), lam_par
+    meta = {
+        "pattern": "gripper", "lambdas": (lam_par, lam_perp), "arms": n, "arm_width": A, "span": 2 * R,
+        "arc_width": a, "middle_width": m, "arm_fold": arm_fold, "centre": centre,
+        "centre_polygon": Polygon(corners) if n > 2 else None,
+        "arm_kappa_g": (float(kg[0]), float(kg[1])), "arm_widths": (float(widths[0]), float(widths[1])),
+        "arm_class": classify(*kg), "arm_interface_stretch": stretch, "folds": 2 * n,
+        "sides": tuple(sides), "side_angle": side_angle,
+    }
+    # several folds in one sheet: no single homogeneous ICF, so fold_* stay None (see field.py)
+    return DirectorField(domain=domain, angle=angle, interfaces=tuple(interfaces), regions=tuple(regions),
+                         meta=meta)
+
+
+def compatibility(field: DirectorField) -> list[dict]:
+    """Every interface's actuated length measured with the director of each side, and the largest
+    pointwise mismatch of the length elements (0 for a metric-compatible interface)."""
+    lp, lt = field.meta["lambdas"]
+    fns = field.meta["side_angle"]
+    out = []
+    for curve, (a, b) in zip(field.interfaces, field.meta["sides"]):
+        la, lb, mism = M.interface_lengths(curve, fns[a], fns[b], lp, lt)
+        out.append({"sides": [a, b], "length": [la, lb], "mismatch": mism})
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# From a recipe
+# ---------------------------------------------------------------------------------------------
+def lambdas(spec) -> tuple[float, float]:
+    m = spec.material
+    if m.lambda_par is None or m.lambda_perp is None:
+        raise SpecError("material.preset", f"got {m.preset!r}; an LCE pattern needs lambda_par and lambda_perp: "
+                        "allowed toluene, thermal, or custom with lambda_par and lambda_perp")
+    return float(m.lambda_par), float(m.lambda_perp)
+
+
+def build(spec) -> DirectorField:
+    """The DirectorField a recipe's fold.lce asks for."""
+    lce = spec.fold.lce
+    if lce is None:
+        raise SpecError("fold.lce", "missing; the director stage needs fold.lce {pattern: S+|S-|A+|A-|gripper|vector_slicer, ...}")
+    lp, lt = lambdas(spec)
+    if lce.pattern in STRIP_FLANKS:
+        return strip_fold(lce.pattern, lce.width, spec.fold.length, lp, lt)
+    if lce.pattern == "gripper":
+        return gripper(lce.arms, lce.arm_width, lce.span, lce.width, lce.arm_fold, lp, lt, lce.centre)
+    from pathlib import Path
+
+    from fabkit.lce import vector_slicer_io
+
+    d = Path(lce.directory)
+    if not lce.directory:
+        raise SpecError("fold.lce.directory", "missing; pattern vector_slicer needs the pattern directory")
+    if not d.is_absolute() and spec.source:
+        d = Path(spec.source).parent / d
+    if lce.pixel is None:
+        raise SpecError("fold.lce.pixel", "missing; pattern vector_slicer needs the pixel size in mm")
+    return vector_slicer_io.read_pattern(d, lce.pixel, lce.rows, (lp, lt))
+
+
+def sample_grid(field: DirectorField, h: float, max_points: int = 4_000_000):
+    """Director on a regular grid of spacing h covering the domain's bounding box (centred in it).
+
+    Returns x (nx,), y (ny,), psi (ny, nx) in [-pi/2, pi/2) and mask (ny, nx) bool (inside or on the
+    boundary); psi is 0 outside the mask."""
+    import shapely
+
+    x0, y0, x1, y1 = field.domain.bounds
+    nx, ny = (int(math.floor((b - a) / h + 1e-9)) + 1 for a, b in ((x0, x1), (y0, y1)))
+    if nx * ny > max_points:
+        raise SpecError("director.grid", f"got {h!r}; {nx} x {ny} points is too many: allowed <= {max_points} points")
+    x = x0 + 0.5 * ((x1 - x0) - (nx - 1) * h) + h * np.arange(nx)
+    y = y0 + 0.5 * ((y1 - y0) - (ny - 1) * h) + h * np.arange(ny)
+    X, Y = np.meshgrid(x, y)
+    mask = shapely.intersects_xy(field.domain, X, Y)
+    psi = np.where(mask, wrap(field.angle(X, Y)), 0.0)
+    return x, y, psi, mask

@@ -50,4 +50,6 @@ def write_fold(path, model: dict, title: str) -> str:
             "fabkit:kappa": model["kappa"],
         }],
     }
-    return write_text(path, json.dumps(doc, indent=1) + "\n")
+    # one top-level key per line: readable diffs without one number per line
+    body = ",\n".join(f" {json.dumps(k)}: {json.dumps(v)}" for k, v in doc.items())
+    return write_text(path, "{\n" + body + "\n}\n")

@@ -3,6 +3,7 @@
 Each flank is meshed along its rulings (fabkit.geometry.surface.build_fold): seam and free-edge vertices
 at common seam positions l_j, quads split into two triangles. The flat coordinates come from the same
 isometric map as the folded ones, so every edge keeps its length between the frames (the tests check it).
+The fold line is the one the shape stage uses for the recipe's state (fabkit.geometry.shape.fold_line).
 Origami folds (kappa_g1 = -kappa_g2) fit together flat: flank 2 is mirrored onto the other side of
 flank 1's seam and the seam vertices are shared (a free hinge). Intrinsic folds cannot lie flat joined,
 so their pieces are drawn apart and the seam is given as vertex pairs that coincide when folded.
@@ -11,52 +12,29 @@ from __future__ import annotations
 
 import numpy as np
 
-from fabkit.errors import SpecError
 from fabkit.geometry import kinematics as kin
 
 
-def state_kappa(spec):
-    """Fold-line curvature of the recipe's state: a float for homogeneous folds, else a callable of l."""
-    f1, f2 = spec.fold.flanks
-    st = spec.state
-    homo = f1.uniform and f2.uniform
-    if st.mode == "kappa":
-        return float(st.value)
-    if st.mode == "least_curved":
-        if homo:
-            return float(kin.kappa_bound(f1.kappa_g0, f2.kappa_g0))
-        return lambda s: np.maximum(kin.kappa_bound(f1.kappa_g(s), f2.kappa_g(s)), 1e-12)
-    if st.mode == "fold_angle":
-        def k_of(s):
-            try:
-                return kin.kappa_for_fold_angle(f1.kappa_g(s), f2.kappa_g(s), st.value, st.branch)
-            except ValueError as exc:
-                raise SpecError("state.fold_angle_deg", str(exc)) from None
-        if homo:
-            return float(k_of(np.array(0.0)))
-        return k_of
-    # equilibrium: the mechanics package decides the state; fall back to nothing silently is not allowed
-    try:
-        from fabkit.mechanics import equilibrium
-    except ImportError:
-        raise SpecError("state.mode", "equilibrium needs fabkit.mechanics (not installed in this build); "
-                        "use state.kappa, state.fold_angle_deg or mode: least_curved") from None
-    res = equilibrium.inhomogeneous(f1, f2, spec.fold.length, spec.fold.hinge, spec.fold.thickness, spec.material)
-    if not res.success:
-        raise SpecError("state.mode", f"equilibrium not found: {res.message}")
-    return lambda s, l=np.asarray(res.l), k=np.asarray(res.kappa): np.interp(s, l, k)
+def _parts(turn: float, r: float, tol: float) -> int:
+    """Chords needed for an arc of radius r turning by `turn` to stay within sagitta tol."""
+    if abs(turn) < 1e-12:
+        return 1
+    step = 2 * np.arccos(max(1 - tol / r, -1.0)) if tol < r else np.pi
+    return max(1, int(np.ceil(abs(turn) / step - 1e-12)))
 
 
-def seam_nodes(pieces, tol: float) -> np.ndarray:
+def seam_nodes(pieces, tol: float, kappa_max: float = 0.0) -> np.ndarray:
     """Common seam positions l_j for both pieces: each cell split so both its edges (radii 1/|k| and
-    (1 - k w)/|k|) stay within chord tolerance."""
+    (1 - k w)/|k|) and the folded seam (curvature kappa_max) stay within chord tolerance."""
     ls = []
     for p in pieces:
         s = p.seam
         for a, b, k in zip(s.l[:-1], s.l[1:], s.k):
-            r = max(1.0, 1.0 - k * p.width) / max(abs(k), 1e-300)
-            step = 2 * np.arccos(max(1 - tol / r, -1.0)) if tol < r else np.pi
-            n = max(1, int(np.ceil(abs(k) * (b - a) / step - 1e-12)))
+            n = 1
+            if abs(k) > 1e-12:
+                n = _parts(k * (b - a), max(1.0, 1.0 - k * p.width) / abs(k), tol)
+            if kappa_max > 0:
+                n = max(n, _parts(kappa_max * (b - a), 1.0 / kappa_max, tol))
             ls.append(np.linspace(a, b, n + 1))
     l = np.unique(np.round(np.concatenate(ls), 12))
     return l
@@ -88,14 +66,22 @@ def _dihedral(V, faces, e):
 
 def crease_model(spec, pieces, tol: float) -> dict:
     """Vertices (2D flat, 3D folded), edges with FOLD assignments, CCW faces, fold angles, seam pairs."""
+    from fabkit import fold as foldmod
+    from fabkit.geometry.shape import fold_line
     from fabkit.geometry.surface import build_fold
 
     f1, f2 = spec.fold.flanks
     L = spec.fold.length
-    l = seam_nodes(pieces, tol)
-    kappa = state_kappa(spec)
-    surf = build_fold([f1.kappa_g0 if f1.uniform else f1.kappa_g, f2.kappa_g0 if f2.uniform else f2.kappa_g],
-                      (f1.width, f2.width), L, kappa, 0.0, l=l, q=np.array([0.0, 1.0]), branch=spec.state.branch)
+    # the same fold line as the shape stage: state -> kappa(l), tau(l)
+    fold = foldmod.resolve_fold(spec)
+    state = foldmod.resolve_state(spec, fold, need_profile=True)
+    probe = np.linspace(0.0, L, 401)
+    kappa, tau = fold_line(fold, state, spec, probe)
+    kmax = float(np.max(np.abs(kappa(probe)))) if callable(kappa) else abs(float(kappa))
+    l = seam_nodes(pieces, tol, kmax)
+    if callable(kappa) or callable(tau):
+        kappa, tau = fold_line(fold, state, spec, l)
+    surf = build_fold(fold.kappa_g, fold.widths, L, kappa, tau, l=l, q=np.array([0.0, 1.0]), branch=state.branch)
     n = len(l)
     kg1 = f1.kappa_g(l)
     kg2 = f2.kappa_g(l)

@@ -76,10 +76,9 @@ class GcodeRead:
         m = (s["kind"] != HOME) & (s["feed"] > 0) & np.isfinite(L)
         return float(np.sum(L[m] / s["feed"][m]) * 60.0 + sum(p["P"] for p in self.primes) / 1000.0)
 
-    def layer_z(self, tol: float = 1e-6) -> np.ndarray:
+    def layer_z(self, decimals: int = 6) -> np.ndarray:
         """Distinct nozzle heights of extruding moves, ascending."""
-        z = np.round(self.seg["z1"][self._mask(EXTRUDE)] / tol) * tol
-        return np.unique(z)
+        return np.unique(np.round(self.seg["z1"][self._mask(EXTRUDE)], decimals))
 
     def layer_heights(self) -> np.ndarray:
         """Thickness each layer adds: first from the bed (Z = 0), then Z differences."""

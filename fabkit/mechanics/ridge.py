@@ -77,6 +77,7 @@ class RidgeResult:
     cone_energy: float  # E_cone(a1, l1) + E_cone(a2, l2)
     error_estimate: dict = field(default_factory=dict)  # FEM: discretisation error estimates
     seconds: float = 0.0
+    model_energy: float | None = None  # energy of the method's own model (reduced for analytic/ODE)
 
     @property
     def dR(self) -> np.ndarray:
@@ -258,7 +259,8 @@ def integrate_profile(p: Problem, sg, wg, R, Rp, Rpp, Zp, Zpp, relax_meridian=Tr
     return dict(zip(("stretch", "bend_meridian", "bend_hoop", "bend_cross"), vals))
 
 
-def finish(p: Problem, method, s, R, Z, split, success, message, nodes, iterations, Rp=None, error=None):
+def finish(p: Problem, method, s, R, Z, split, success, message, nodes, iterations, Rp=None, error=None,
+           model_energy=None):
     """Build the RidgeResult (energy, ridge density, admissibility) from a profile."""
     Rbar = reference(p, s)[0]
     energy = float(sum(split.values()))
@@ -270,7 +272,8 @@ def finish(p: Problem, method, s, R, Z, split, success, message, nodes, iteratio
     return RidgeResult(method, s, R, Z, Rbar, energy, (energy - ec) / (2 * math.pi * p.R0),
                        float(np.max(np.abs(R - Rbar))), bool(np.max(np.abs(Rp)) < 1.0), bool(success),
                        message, int(nodes), int(iterations), split["stretch"], split["bend_meridian"],
-                       split["bend_hoop"], split["bend_cross"], p.f, ec, dict(error or {}))
+                       split["bend_hoop"], split["bend_cross"], p.f, ec, dict(error or {}),
+                       model_energy=energy if model_energy is None else float(model_energy))
 
 
 # ----------------------------------------------------------------------------------------------

@@ -76,7 +76,8 @@ def solve(p: rg.Problem, nodes: int, tol=None) -> rg.RidgeResult:
     Zpg = np.sqrt(1.0 - Rpg ** 2)
     Zppg = -Rpg * Rppg / Zpg
     split = rg.integrate_profile(p, sg, wg, Rg, Rpg, Rppg, Zpg, Zppg)
-    return rg.finish(p, "analytic", s, R, Z, split, True, "closed form", nodes, 0, Rp=Rp)
+    return rg.finish(p, "analytic", s, R, Z, split, True, "closed form", nodes, 0, Rp=Rp,
+                     model_energy=2 * math.pi * p.R0 * cylindrical_energy_density(p))
 
 
 def cylindrical_energy_density(p: rg.Problem, n: int = 4001) -> float:

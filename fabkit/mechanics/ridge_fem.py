@@ -15,7 +15,8 @@ Solver: Newton on the banded (bandwidth 7) Hessian with banded Cholesky; if the 
 positive definite a diagonal shift is added (Levenberg-type); Armijo backtracking. Converged when
 half the squared Newton decrement g^T H^-1 g / 2 (the predicted energy drop) is <= tol * E.
 Meshes are solved coarse to fine (halving), each level starting from the Hermite interpolant of
-the previous one; the last two levels give the discretisation error estimates.
+the previous one; the last two levels give conservative discretisation error estimates
+(error_estimate: energy |E_h - E_2h| / (r^2 - 1), R and Z max |u_h - u_2h| at the nodes).
 """
 from __future__ import annotations
 
@@ -267,19 +268,21 @@ def solve(p: rg.Problem, nodes: int, tol=None) -> rg.RidgeResult:
         u0 = initial_guess(p, s) if u is None else interpolate(s_prev, u, s)
         u, E, it, ok, msg, dec = newton(model, u0, tol)
         its += it
-        hist.append((n, s, u, E))
+        hist.append((n, s, u, E, it))
         s_prev = s
         if not ok:
             break
-    n, s, u, E = hist[-1]
+    n, s, u, E, _ = hist[-1]
     U = u.reshape(-1, 4)
     err = {}
     if ok and len(hist) >= 2:
-        n0, s0, u0, E0 = hist[-2]
+        n0, s0, u0, E0, _ = hist[-2]
         r = (n - 1) / (n0 - 1)
         coarse = interpolate(s0, u0, s).reshape(-1, 4)
-        err = {"energy": abs(E - E0) / (r ** 4 - 1), "R": float(np.max(np.abs(U[:, 0] - coarse[:, 0]))) / (r ** 2 - 1),
-               "Z": float(np.max(np.abs(U[:, 2] - coarse[:, 2]))) / (r ** 2 - 1), "levels": [h[0] for h in hist]}
+        # conservative: the observed orders are 4 (energy) and 2-4 (nodal R, Z); we assume 2 and 1
+        err = {"energy": abs(E - E0) / (r ** 2 - 1), "R": float(np.max(np.abs(U[:, 0] - coarse[:, 0]))),
+               "Z": float(np.max(np.abs(U[:, 2] - coarse[:, 2])))}
+    err["levels"] = [(h[0], h[4]) for h in hist]  # (nodes, Newton iterations) coarse to fine
     split = model.parts(u)
     message = msg if ok else f"{msg} at {n} nodes"
     return rg.finish(p, "fem", s, U[:, 0].copy(), U[:, 2].copy(), split, ok, message, n, its, Rp=U[:, 1], error=err)

@@ -150,4 +150,6 @@ def _result(p, nodes, xi, sol, ok, msg, its):
     Rq = rg.reference(p, qg)[0] + p.f * Uq
     split = rg.integrate_profile(p, qg, qw, Rq, np.cos(tq), -np.sin(tq) * wq / p.f,
                                  np.sin(tq), np.cos(tq) * wq / p.f)
-    return rg.finish(p, "ode", s, R, Z, split, ok, msg, nodes, its, Rp=np.cos(th))
+    # the ODE's own (reduced) functional: 2 pi R0 int (Y/2)(u/R0)^2 + (D/2) theta'^2 ds
+    model = 2 * math.pi * p.R0 * float(np.sum(qw * (0.5 * p.Y * (p.f * Uq / p.R0) ** 2 + 0.5 * p.D * (wq / p.f) ** 2)))
+    return rg.finish(p, "ode", s, R, Z, split, ok, msg, nodes, its, Rp=np.cos(th), model_energy=model)

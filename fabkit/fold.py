@@ -77,7 +77,7 @@ def resolve_fold(spec, director=None) -> ResolvedFold | None:
         ls = np.linspace(0.0, f.length, 201)
         k1, k2 = fl[0].kappa_g(ls), fl[1].kappa_g(ls)
         uniform = fl[0].uniform and fl[1].uniform
-        cls = kin.classify(k1[0], k2[0]) if uniform else kin.classify_along(k1, k2, tol=1e-6)
+        cls = kin.classify(k1[0], k2[0]) if uniform else kin.classify_along(k1, k2)
         return ResolvedFold((fl[0].kappa_g, fl[1].kappa_g), (fl[0].width, fl[1].width), f.length, uniform, cls, "recipe")
     if director is not None and getattr(director, "fold_kappa_g", None) is not None:
         kg, ws = director.fold_kappa_g, director.fold_widths

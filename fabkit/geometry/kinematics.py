@@ -13,9 +13,11 @@ from __future__ import annotations
 import numpy as np
 
 CLASSES = ("origami", "S+", "S-", "A+", "A-", "general")
+# relative tolerance of the class test: recipes quote kappa_g to ~6 significant digits (0.0246914 for 1/40.5)
+CLASS_TOL = 1e-5
 
 
-def classify(kg1, kg2, tol: float = 1e-9) -> str:
+def classify(kg1, kg2, tol: float = CLASS_TOL) -> str:
     """Class of a homogeneous fold from its two seam geodesic curvatures (1/mm).
 
     origami: kg1 = -kg2 (no Gauss curvature on the fold); S+/S-: kg1 = kg2 of that sign;
@@ -31,7 +33,7 @@ def classify(kg1, kg2, tol: float = 1e-9) -> str:
     return "A+" if kg1 + kg2 > 0 else "A-"
 
 
-def classify_along(kg1: np.ndarray, kg2: np.ndarray, tol: float = 1e-9) -> str:
+def classify_along(kg1: np.ndarray, kg2: np.ndarray, tol: float = CLASS_TOL) -> str:
     """Class of a possibly inhomogeneous fold: the common class along the seam, else 'general'."""
     classes = {classify(a, b, tol) for a, b in zip(np.atleast_1d(kg1), np.atleast_1d(kg2))}
     return classes.pop() if len(classes) == 1 else "general"

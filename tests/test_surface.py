@@ -1,0 +1,160 @@
+"""The built 3D flanks are isometric to the flat pieces, developable, and carry the seam's kappa_g."""
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from fabkit.geometry import curves, measure
+from fabkit.geometry.surface import build_fold
+
+KG, W, L = 1 / 40.5, 13.0, 127.2
+HOMOGENEOUS = {"origami": (KG, -KG), "S+": (KG, KG), "S-": (-KG, -KG), "A+": (0.0, KG), "A-": (0.0, -KG)}
+
+
+def image_length(kg, widths, kappa, tau, la, lb, qa, qb, flank, m=64):
+    """Length of the image of the straight parameter segment (la,qa)-(lb,qb) on the 3D flank and on the
+    flat piece, by polylines of m and 2m pieces and Richardson extrapolation (error O(m^-4))."""
+    out = []
+    for mm in (m, 2 * m):
+        s = np.linspace(0, 1, mm + 1)
+        l = la + s * (lb - la)
+        q = (qa + s * (qb - qa))[:, None]
+        S = build_fold(kg, widths, L, kappa, tau, l=l, q=q)
+        f = S.flanks[flank]
+        out.append([np.linalg.norm(np.diff(f.xyz[:, 0], axis=0), axis=1).sum(),
+                    np.linalg.norm(np.diff(f.flat[:, 0], axis=0), axis=1).sum()])
+    (a3, a2), (b3, b2) = out
+    return (4 * b3 - a3) / 3, (4 * b2 - a2) / 3
+
+
+@pytest.mark.parametrize("name", HOMOGENEOUS)
+@pytest.mark.parametrize("kappa_factor", [1.0, 1.3, 5.0, 1e4])
+def test_homogeneous_flanks_are_exactly_isometric(name, kappa_factor):
+    kg = HOMOGENEOUS[name]
+    kappa = max(abs(kg[0]), abs(kg[1])) * kappa_factor
+    h = min(L / 8, 0.5 / kappa)  # mesh edges spanning at most half a radian of the fold circle
+    l0 = 0.3 * L
+    for flank in (0, 1):
+        for la, lb, qa, qb in ((l0, l0 + h, 0.5, 0.5), (l0, l0 + 1e-9, 0.0, 1.0), (l0, l0 + h, 0.25, 0.5), (l0 + h, l0 + 2 * h, 1.0, 0.0)):
+            l3, l2 = image_length(kg, (W, W), kappa, 0.0, la, lb, qa, qb, flank)
+            assert abs(l3 - l2) <= 1e-9 * l2, (name, flank, l3, l2)
+
+
+@pytest.mark.parametrize("name", HOMOGENEOUS)
+def test_seam_geodesic_curvature_measured_on_mesh(name):
+    kg = HOMOGENEOUS[name]
+    errs = []
+    for n in (41, 81, 161):
+        S = build_fold(kg, (W, W), L, 1.4 * KG, n=n, nv=5)
+        for f in S.flanks:
+            meas = measure.seam_geodesic_curvature(S.curve.r, f.xyz[:, 1], S.curve.l)
+            errs.append(np.max(np.abs(meas - f.kappa_g[1:-1])))
+    assert max(errs) < 2e-5 * KG * 100  # well below 1e-3 relative at n = 41
+    e = np.array(errs).reshape(3, 2).max(axis=1)
+    assert np.all(e[1:] <= e[:-1] * 0.3 + 1e-15)  # second-order convergence (ratio ~ 0.25)
+
+
+def test_gauss_bonnet_angle_defect_along_the_seam():
+    """Discrete Gauss curvature (angle defect) at seam vertices of the 3D mesh integrates to kg1 + kg2."""
+    for kg in HOMOGENEOUS.values():
+        S = build_fold(kg, (W, W), L, 1.5 * KG, n=201, nv=5)
+        V, F, _ = S.mesh()
+        ang = np.zeros(len(V))
+        for c in range(3):
+            a, b, d = F[:, c], F[:, (c + 1) % 3], F[:, (c + 2) % 3]
+            u, v = V[b] - V[a], V[d] - V[a]
+            cosang = np.einsum("ij,ij->i", u, v) / np.linalg.norm(u, axis=1) / np.linalg.norm(v, axis=1)
+            np.add.at(ang, a, np.arccos(np.clip(cosang, -1, 1)))
+        interior_seam = np.arange(1, 200)
+        defect = (2 * np.pi - ang[interior_seam]).sum()
+        length = S.curve.l[200] - S.curve.l[0] - (S.curve.l[1] - S.curve.l[0])
+        assert abs(defect / length - (kg[0] + kg[1])) < 1e-4 * KG
+
+
+def test_inhomogeneous_fold_with_torsion_converges():
+    kg1 = lambda l: KG * (1 + 0.4 * np.sin(np.pi * l / L))
+    kappa = lambda l: 0.06 + 0.01 * np.cos(l / 30)
+    tau = lambda l: 0.004 * np.sin(l / 25)
+    chord, spread, kge = [], [], []
+    for n in (41, 81, 161):
+        S = build_fold([kg1, KG], (W, W), L, kappa, tau, n=n, nv=9)
+        assert np.all(np.isfinite(S.flanks[0].xyz)) and np.all(np.isfinite(S.flanks[1].xyz))
+        assert np.ptp(S.flanks[0].beta) > 0.01  # rulings are not normal to the fold
+        chord.append(max(measure.chord_isometry_error(f.flat, f.xyz) for f in S.flanks))
+        spread.append(max(measure.ruling_normal_spread(f.xyz) for f in S.flanks))
+        kge.append(max(np.max(np.abs(measure.seam_geodesic_curvature(S.curve.r, f.xyz[:, 1], S.curve.l) - f.kappa_g[1:-1])) for f in S.flanks))
+    for e in (chord, spread, kge):
+        order = np.log2(e[1] / e[2])
+        assert order > 1.7, (e, order)
+    assert chord[-1] < 3e-4 and spread[-1] < 3e-4
+
+
+def test_wrong_ruling_sign_breaks_isometry():
+    """Guard that the isometry tests can fail: flipping the ruling angle's torsion sign destroys it."""
+    from fabkit.geometry import kinematics as kin
+    kappa, tau = 0.06, 0.01
+    S = build_fold([KG, KG], (W, W), L, kappa, tau, n=161, nv=9)
+    good = max(measure.ruling_normal_spread(f.xyz) for f in S.flanks)
+    f = S.flanks[0]
+    beta_bad = kin.ruling_angle(f.alpha, f.dalpha, -S.curve.tau, S.curve.kappa)
+    d = np.cos(f.alpha)[:, None] * S.curve.n - np.sin(f.alpha)[:, None] * S.curve.b
+    Lr = np.cos(beta_bad)[:, None] * S.curve.t + np.sin(beta_bad)[:, None] * d
+    bad_xyz = S.curve.r[:, None, :] + (f.V0[:, None] * f.q[None, :])[..., None] * Lr[:, None, :]
+    assert measure.ruling_normal_spread(bad_xyz) > 100 * good
+
+
+def test_frenet_integration_matches_circle_and_helix():
+    l = np.linspace(0, 50, 101)
+    c = curves.circle(0.05, l)
+    n = curves.frenet_curve(lambda s: np.full(np.shape(s), 0.05), lambda s: np.zeros(np.shape(s)), l)
+    assert np.max(np.abs(c.r - n.r)) < 1e-8
+    k, t = 0.05, 0.02
+    h = curves.frenet_curve(lambda s: np.full(np.shape(s), k), lambda s: np.full(np.shape(s), t), l)
+    a = k / (k**2 + t**2)  # helix radius; the curve stays at distance a from its axis b0-direction
+    c_ = np.sqrt(k**2 + t**2)
+    axis = np.array([t, 0, k]) / c_  # Darboux vector direction (constant for a helix), start frame t=x, n=y, b=z
+    centre = np.array([0, a, 0])
+    rel = h.r - centre
+    dist = np.linalg.norm(rel - (rel @ axis)[:, None] * axis, axis=1)
+    assert np.max(np.abs(dist - a)) < 1e-8
+
+
+def test_plane_curve_integrator():
+    # constant curvature: callable and closed form agree
+    c1 = curves.plane_curve(0.03, 100, 51)
+    c2 = curves.plane_curve(lambda l: np.full(np.shape(l), 0.03), 100, 51)
+    assert np.max(np.abs(c1.xy - c2.xy)) < 1e-11
+    # clothoid kappa = a l: theta = a l^2 / 2; compare with scipy quad
+    from scipy.integrate import quad
+    a = 1e-3
+    c = curves.plane_curve(lambda l: a * l, 60, 31)
+    x = quad(lambda s: np.cos(a * s**2 / 2), 0, 60, epsabs=1e-13)[0]
+    y = quad(lambda s: np.sin(a * s**2 / 2), 0, 60, epsabs=1e-13)[0]
+    assert np.hypot(c.xy[-1, 0] - x, c.xy[-1, 1] - y) < 1e-10
+    # straight strip, kappa -> 0 series
+    c0 = curves.plane_curve(1e-12, 10, 11)
+    assert np.allclose(c0.xy[-1], [10, 5e-11], atol=1e-12)
+
+
+def test_sampled_space_curve_gives_curvature_and_torsion():
+    s = np.linspace(0, 40, 400)
+    k, t = 0.05, 0.02
+    h = curves.frenet_curve(k, t, s)
+    c = curves.curve_from_points(h.r, n=200)
+    inner = slice(20, -20)
+    assert np.max(np.abs(c.kappa[inner] - k)) < 1e-4
+    assert np.max(np.abs(c.tau[inner] - t)) < 2e-4
+
+
+@settings(max_examples=40, deadline=None)
+@given(kg1=st.floats(-0.07, 0.07), kg2=st.floats(-0.07, 0.07), u=st.floats(0.05, 1.0),
+       w1=st.floats(0.5, 12.0), w2=st.floats(0.5, 12.0), tau=st.floats(-0.01, 0.01))
+def test_random_admissible_folds_are_finite_and_isometric(kg1, kg2, u, w1, w2, tau):
+    b = max(abs(kg1), abs(kg2))
+    if b < 1e-4 or kg1 * w1 >= 0.9 or kg2 * w2 >= 0.9:
+        return
+    S = build_fold([kg1, kg2], (w1, w2), 60.0, b / u, tau, n=61, nv=5)
+    for f in S.flanks:
+        assert np.all(np.isfinite(f.xyz)) and np.all(np.isfinite(f.flat))
+        h = 60.0 / 60
+        # chords of curves of curvature <= |kappa| (plus the flank's own turning) differ at O((kappa h)^2)
+        assert measure.chord_isometry_error(f.flat, f.xyz) < 0.1 * (b / u * h) ** 2 + 1e-9

@@ -97,8 +97,7 @@ def build_seam(flank, L: float, tol: float, path: str) -> Seam:
 
     brk = _breakpoints(flank, L)
     m = 16
-    prev = None
-    for _ in range(14):
+    while m <= 65536:
         l = np.unique(np.concatenate([np.linspace(0.0, L, m + 1), brk]))
         k, nodes, vals = _cell_means(flank.kappa_g, l)
         if not np.all(np.isfinite(vals)):
@@ -109,9 +108,6 @@ def build_seam(flank, L: float, tol: float, path: str) -> Seam:
         # the arc through the cell deviates from the true curve by O(h^3 kappa'), below the node error
         if dev <= 0.25 * tol:
             return seam
-        if prev is not None and dev > 0.5 * prev:  # not converging (rough table): stop refining
-            break
-        prev = dev
         m *= 2
     raise SpecError(f"{path}.kappa_g", f"seam curve not resolved to chord tolerance {tol:g} mm (deviation {dev:.3g} mm)")
 
@@ -159,16 +155,20 @@ class Piece:
 def build_piece(flank, L: float, i: int, recipe: str, tol: float) -> Piece:
     """Outline of flank i; rejects a free edge that would fold over itself (kappa_g w >= 1)."""
     path = f"fold.flanks.{i}"
-    seam = build_seam(flank, L, tol, path)
     w = float(flank.width)
+
+    def reject(kmax):
+        if kmax * w >= 1.0:
+            raise SpecError(f"{path}.width", f"got {w:g}; the free edge folds over itself where the seam's radius of "
+                            f"curvature on the piece side is {1 / kmax:.6g} mm; allowed width < {1 / kmax:.6g}")
+
+    # dense samples first (a narrow peak of kappa_g must not slip through), then the cells actually drawn
+    reject(float(np.max(flank.kappa_g(np.linspace(0.0, L, 20001)))))
+    seam = build_seam(flank, L, tol, path)
     if not flank.uniform:
         _, _, vals = _cell_means(flank.kappa_g, seam.l)
-        kmax = max(float(vals.max()), float(seam.k.max()))
-    else:
-        kmax = float(seam.k.max())
-    if kmax * w >= 1.0:
-        raise SpecError(f"{path}.width", f"got {w:g}; the free edge folds over itself where the seam's radius of "
-                        f"curvature on the piece side is {1 / kmax:.6g} mm; allowed width < {1 / kmax:.6g}")
+        reject(float(vals.max()))
+    reject(float(seam.k.max()))
     p = Piece(f"{recipe}/{i + 1}", recipe, i, seam, w, seam.k, flank.shape)
     _check_simple(p, tol, path)
     return p

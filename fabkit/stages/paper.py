@@ -45,7 +45,8 @@ def layout_many(specs, out) -> StageResult:
     out.mkdir(parents=True, exist_ok=True)
     sheets, pieces, placements = make_sheets(list(specs))
     st = specs[0].settings("paper")
-    files = _sheet_files(sheets, out, st, " + ".join(s.name for s in specs))
+    title = specs[0].name if len(specs) == 1 else f"{len(specs)} recipes"
+    files = _sheet_files(sheets, out, st, title)
     summary = {"sheet": st.sheet, "size_mm": [sheets[0].width, sheets[0].height], "sheets": len(sheets),
                "pieces": [_piece_summary(pc, pl) for pc, pl in zip(pieces, placements)]}
     return StageResult(files=files, summary={"paper": summary}, data={"sheets": sheets, "pieces": pieces})

@@ -1,0 +1,347 @@
+"""Shape selection: the fold-line curvature (and torsion) an unloaded ICF settles at (SI sec. 3).
+
+Homogeneous folds (constant kappa_g_i): the minimiser is a planar circle (tau = 0, beta = pi/2) and the
+total energy per unit length is rho(k) = rho_r(k) + D/2 sum_i (k^2 - kg_i^2) ell_i with
+ell_i = -log(1 - kg_i w_i)/kg_i > 0, on k >= bound = max|kg_i|.
+  free hinge:  rho' = D k (ell_1 + ell_2) > 0, so k = bound.
+  LCE ridge:   rho_r = c k^(-3/2), c = mu t^(5/2) S^2/(4 sqrt 6), S = kg1 + kg2, D = mu t^3/3;
+               rho' = 0 gives k^(7/2) = (3/2) c / (D Lambda), Lambda = ell_1 + ell_2, i.e.
+               k* = (9/(8 sqrt 6))^(2/7) |S|^(4/7) t^(-1/7) Lambda^(-2/7) = 3^(3/7)/2 ...
+               (the paper's bracket log(1 - kg w)/kg is -ell: its sign is wrong). rho is convex in k
+               (k^(-3/2) and k^2 are), so the constrained minimiser is max(k*, bound); origami (S = 0)
+               has no ridge energy and sits at the bound.
+  sprung hinge: rho_r = k_s/2 (phi(k) - gamma)^2 is not convex (phi is not monotone for mixed-sign
+               kappa_g), so scan phi = arccos(bound/k) on [0, phi_max] and refine the best bracket;
+               phi_max comes from rho(k) >= D/2 (k^2 Lambda - sum kg_i^2 ell_i) <= rho(bound).
+
+Inhomogeneous folds: minimise int rho_r(k) + rho_1 + rho_2 dl over kappa(l) on a uniform seam grid,
+with k = sqrt(bound^2 + u^2) (u >= 0 keeps the kinematic bound and makes the flank that attains it
+smooth: its kappa_n = u). Flank energy: the narrow Wunderlich form D/2 w (kappa_n^2 + tau_g^2)^2/kappa_n^2
+(main eq. 5) with w replaced by ell(kg, w) (exact for homogeneous flanks, same narrow limit). tau enters
+only algebraically, so it is minimised pointwise (a monotone cubic with one root between the a_i') and the
+envelope theorem gives the gradient in u; L-BFGS-B with the exact gradient of the discrete energy
+(trapezoid rule, second-order differences for a'). Symmetric folds give tau = 0 exactly (the cubic is odd).
+The full Wunderlich form (energy.flank_wunderlich) is not used here: with free ends its beta' term is a
+boundary term that rewards fanning the end rulings (the swept flank area shrinks at first order while the
+torsion costs only at second order), so its minimiser is an artefact of the area the rulings cover.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from fabkit.errors import SpecError
+from fabkit.geometry import kinematics as kin
+from fabkit.mechanics import energy as en
+
+_C_LCE = (9.0 / (8.0 * math.sqrt(6.0))) ** (2.0 / 7.0)  # = 3^(3/7)/2
+
+
+@dataclass
+class EquilibriumResult:
+    """Equilibrium of a fold. Homogeneous: floats (l is None, tau = 0). Inhomogeneous: arrays on l."""
+
+    success: bool
+    message: str
+    l: Any
+    kappa: Any
+    tau: Any
+    alpha: tuple
+    energy_density: Any  # total rho = rho_r + rho_f1 + rho_f2 (N), per node for inhomogeneous folds
+    hinge: str
+    energy: float = 0.0  # total energy (N mm): rho * L for homogeneous folds when L is known, else the integral
+    kappa_bound: Any = None
+    at_bound: Any = None
+    extra: dict = field(default_factory=dict)
+
+    def summary(self) -> dict:
+        """JSON-ready figures for summary.json["equilibrium"] (radians, 1/mm, N)."""
+        if self.l is None:
+            return {"kappa": float(self.kappa), "alpha": [float(self.alpha[0]), float(self.alpha[1])],
+                    "fold_angle": float(self.alpha[0] - self.alpha[1]), "energy_density": float(self.energy_density),
+                    "hinge": self.hinge, "at_bound": bool(self.at_bound), "tau": 0.0, **self.extra}
+        k, t = np.asarray(self.kappa), np.asarray(self.tau)
+        return {"kappa": float(np.mean(k)), "kappa_min": float(k.min()), "kappa_max": float(k.max()),
+                "tau_max_abs": float(np.max(np.abs(t))),
+                "alpha": [float(np.mean(self.alpha[0])), float(np.mean(self.alpha[1]))],
+                "energy_density": float(self.energy / (self.l[-1] - self.l[0])), "energy": float(self.energy),
+                "hinge": self.hinge, "nodes": int(len(self.l)), **self.extra}
+
+
+def _hinge(hinge):
+    """(model, gamma, stiffness) from a spec Section, a dict or a model name."""
+    if isinstance(hinge, str):
+        return hinge, None, None
+    get = (lambda k: hinge.get(k)) if isinstance(hinge, dict) else (lambda k: getattr(hinge, k, None))
+    model = get("model")
+    if model not in ("free", "sprung", "lce"):
+        raise SpecError("fold.hinge.model", f"got {model!r}; allowed: free, sprung, lce")
+    if model == "sprung" and (get("angle") is None or get("stiffness") is None):
+        raise SpecError("fold.hinge", "model sprung needs angle_deg and stiffness")
+    return model, get("angle"), get("stiffness")
+
+
+def _mu(material):
+    return float(material["shear_modulus"] if isinstance(material, dict) else material.shear_modulus)
+
+
+def total_energy_homogeneous(kappa, kg1, kg2, w1, w2, hinge, thickness, material, branch="paper"):
+    """rho(kappa) = rho_r + rho_f1 + rho_f2 of a homogeneous fold (vectorised in kappa >= bound).
+    This is the function every closed form is checked against."""
+    model, gamma, ks = _hinge(hinge)
+    D = en.bending_stiffness(material, thickness, model)
+    k = np.asarray(kappa, float)
+    rho = en.flank_conical(k, kg1, w1, D) + en.flank_conical(k, kg2, w2, D)
+    if model == "lce":
+        rho = rho + en.ridge_lce(k, kg1, kg2, thickness, _mu(material))
+    elif model == "sprung":
+        a1, a2 = kin.alphas(kg1, kg2, k, branch)
+        rho = rho + en.ridge_sprung(en.dihedral(a1, a2), gamma, ks)
+    return rho
+
+
+def lce_kappa(kg1, kg2, w1, w2, thickness):
+    """Unconstrained LCE equilibrium curvature k* = 3^(3/7)/2 t^(-1/7) |kg1+kg2|^(4/7) (ell_1+ell_2)^(-2/7)
+    (vectorised; 0 for origami). Clip with the kinematic bound for the equilibrium."""
+    lam = en.ell(kg1, w1) + en.ell(kg2, w2)
+    S = np.abs(np.asarray(kg1, float) + np.asarray(kg2, float))
+    return _C_LCE * np.asarray(thickness, float) ** (-1.0 / 7.0) * S ** (4.0 / 7.0) * lam ** (-2.0 / 7.0)
+
+
+def _sprung_kappa(kg1, kg2, w1, w2, hinge, thickness, material, branch):
+    """Global minimiser of the sprung-hinge energy on k >= bound: scan then zoom in phi = arccos(bound/k)."""
+    bound = float(kin.kappa_bound(kg1, kg2))
+    D = en.bending_stiffness(material, thickness)
+    l1, l2 = float(en.ell(kg1, w1)), float(en.ell(kg2, w2))
+    e0 = float(total_energy_homogeneous(bound, kg1, kg2, w1, w2, hinge, thickness, material, branch))
+    kmax = math.sqrt((2 * e0 / D + kg1**2 * l1 + kg2**2 * l2) / (l1 + l2))  # beyond: flank energy alone > e0
+    if kmax <= bound * (1 + 1e-12):
+        return bound
+    phimax = math.acos(bound / kmax)
+    _, gamma, ks = _hinge(hinge)
+    sgn = kin.branch_sign(kg1, kg2, branch)
+    lam, c0 = l1 + l2, kg1**2 * l1 + kg2**2 * l2
+
+    def energy(phi):  # the same rho as total_energy_homogeneous, with the constants hoisted
+        k = bound / np.cos(phi)
+        phi_d = en.dihedral(np.arccos(np.clip(kg1 / k, -1, 1)), sgn * np.arccos(np.clip(kg2 / k, -1, 1)))
+        return 0.5 * D * (k * k * lam - c0) + 0.5 * ks * (phi_d - gamma) ** 2
+
+    phi = np.linspace(0.0, phimax, 257)
+    i = int(np.argmin(energy(phi)))
+    lo, hi = phi[max(i - 1, 0)], phi[min(i + 1, len(phi) - 1)]
+    while hi - lo > 1e-11 * phimax:  # each round narrows the bracket 8x
+        p = np.linspace(lo, hi, 17)
+        j = int(np.argmin(energy(p)))
+        lo, hi = p[max(j - 1, 0)], p[min(j + 1, 16)]
+    return bound / math.cos(0.5 * (lo + hi))
+
+
+def homogeneous(kg1, kg2, w1, w2, hinge, thickness, material, branch: str = "paper",
+                length: float | None = None) -> EquilibriumResult:
+    """Equilibrium of a homogeneous fold: |kappa|, fold angles and energy density for the hinge model.
+
+    kg_i: seam geodesic curvatures (1/mm), w_i: flank widths (mm), hinge: spec Section/dict/model name,
+    thickness t (mm), material: spec Section/dict (shear_modulus, young_modulus, poisson, preset).
+    """
+    kg1, kg2, w1, w2 = float(kg1), float(kg2), float(w1), float(w2)
+    model, _, _ = _hinge(hinge)
+    for i, (kg, w) in enumerate(((kg1, w1), (kg2, w2))):
+        en.check_width(kg, w, f"fold.flanks.{i}")
+    bound = float(kin.kappa_bound(kg1, kg2))
+    if bound == 0.0:
+        raise SpecError("fold.flanks", "both flanks are straight (kappa_g = 0): a straight crease, no curvature to select")
+    if not thickness > 0:
+        raise SpecError("fold.thickness", f"got {thickness!r}; allowed > 0 (mm)")
+    extra = {}
+    if model == "free":
+        k, msg = bound, "free hinge: least-curved state |kappa| = max|kappa_g|"
+    elif model == "lce":
+        kstar = float(lce_kappa(kg1, kg2, w1, w2, thickness))
+        k = max(kstar, bound)
+        extra["kappa_unconstrained"] = kstar
+        msg = "LCE ridge: closed form" + (" clipped to the kinematic bound" if kstar < bound else "")
+    else:
+        k = _sprung_kappa(kg1, kg2, w1, w2, hinge, thickness, material, branch)
+        msg = "sprung hinge: global minimum by scan and refinement"
+    a1, a2 = kin.alphas(kg1, kg2, k, branch)
+    rho = float(total_energy_homogeneous(k, kg1, kg2, w1, w2, hinge, thickness, material, branch))
+    at_bound = bool(k <= bound * (1 + 1e-12))
+    return EquilibriumResult(True, msg, None, float(k), 0.0, (float(a1), float(a2)), rho, model,
+                             energy=rho * float(length) if length else 0.0, kappa_bound=bound, at_bound=at_bound,
+                             extra=extra)
+
+
+# ----------------------------------------------------------------------------------------------
+# Inhomogeneous folds
+# ----------------------------------------------------------------------------------------------
+def _diff(x, h):
+    """Second-order first derivative on a uniform grid (central inside, one-sided at the ends)."""
+    d = np.empty_like(x)
+    d[1:-1] = (x[2:] - x[:-2]) / (2 * h)
+    d[0] = (-3 * x[0] + 4 * x[1] - x[2]) / (2 * h)
+    d[-1] = (3 * x[-1] - 4 * x[-2] + x[-3]) / (2 * h)
+    return d
+
+
+def _diff_t(y, h):
+    """Transpose of _diff (for gradients)."""
+    z = np.zeros_like(y)
+    c = y / (2 * h)
+    z[2:] += c[1:-1]
+    z[:-2] -= c[1:-1]
+    z[:3] += c[0] * np.array([-3.0, 4.0, -1.0])
+    z[-3:] += c[-1] * np.array([1.0, -4.0, 3.0])
+    return z
+
+
+def _tau_pointwise(A, p, w):
+    """Minimise sum_i w_i (A_i + (tau - p_i)^2)^2 / A_i over tau at every node (narrow form).
+
+    The derivative is a monotone cubic, sum_i c_i (A_i e_i + e_i^3) with e_i = tau - p_i, c_i = w_i/A_i.
+    With tau = p_0 + x, d = p_1 - p_0, r = c_1/(c_0 + c_1), s = 1 - r, x = t + r d reduces it to
+    t^3 + P t + Q = 0 with P = s A_0 + r A_1 + 3 r s d^2 >= 0 and Q = r s d (d^2 (2r - 1) + A_0 - A_1)
+    (expanded by hand so that nothing cancels); its one real root is the stable hyperbolic form
+    t = -2 sqrt(P/3) sinh(asinh(3Q/(2P) sqrt(3/P))/3), polished by one Newton step."""
+    c0, c1 = w[0] / A[0], w[1] / A[1]
+    r = c1 / (c0 + c1)
+    s = c0 / (c0 + c1)
+    d = p[1] - p[0]
+    P = s * A[0] + r * A[1] + 3 * r * s * d * d
+    Q = r * s * d * (d * d * (2 * r - 1) + A[0] - A[1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = np.where(P > 0, 1.5 * Q / P * np.sqrt(3 / np.where(P > 0, P, 1.0)), 0.0)
+        t = np.where(P > 0, -2 * np.sqrt(P / 3) * np.sinh(np.arcsinh(z) / 3), -np.cbrt(Q))
+    tau = p[0] + (t + r * d)
+    e0, e1 = tau - p[0], tau - p[1]
+    g = c0 * (A[0] + e0**2) * e0 + c1 * (A[1] + e1**2) * e1
+    dg = c0 * (A[0] + 3 * e0**2) + c1 * (A[1] + 3 * e1**2)
+    return tau - g / dg
+
+
+def _flank_input(f, i):
+    """(kappa_g callable, width) from a spec Flank or a (kappa_g, width) pair."""
+    if hasattr(f, "kappa_g") and hasattr(f, "width"):
+        return f.kappa_g, float(f.width)
+    kg, w = f
+    if callable(kg):
+        return kg, float(w)
+    return (lambda l, v=float(kg): np.full(np.shape(l), v)), float(w)
+
+
+def inhomogeneous(flank1, flank2, L, hinge, thickness, material, n: int = 201, bc: str = "free",
+                  end_angles=None, branch: str = "paper", tol: float = 1e-15,
+                  maxiter: int = 20000, kappa0=None) -> EquilibriumResult:
+    """Equilibrium kappa(l), tau(l) of a fold whose flanks have seam curvatures kappa_g_i(l).
+
+    flank_i: spec Flank (or (kappa_g float|callable, width)); L seam length (mm); n seam nodes.
+    bc: 'free' (natural ends) or 'fold_angle' with end_angles = (angle at l=0, angle at l=L), radians,
+    fold angle a1 - a2 as in fabkit.geometry.kinematics. kappa0: optional start (n values), by default the
+    local homogeneous equilibrium.
+    Energy: the narrow Wunderlich form (main eq. 5) with the conical width factor ell(kg_i, w_i) in place
+    of w_i, so that it is exact for homogeneous flanks and has the paper's narrow limit.
+    """
+    from scipy.optimize import minimize
+
+    model, gamma, ks = _hinge(hinge)
+    if bc not in ("free", "fold_angle"):
+        raise SpecError("shape.equilibrium_bc", f"got {bc!r}; allowed: free, fold_angle")
+    n = int(n)
+    if n < 5:
+        raise SpecError("shape.equilibrium_nodes", f"got {n}; allowed >= 5")
+    if not L > 0:
+        raise SpecError("fold.length", f"got {L!r}; allowed > 0 (mm)")
+    l = np.linspace(0.0, float(L), n)
+    h = l[1] - l[0]
+    fns = [_flank_input(f, i) for i, f in enumerate((flank1, flank2))]
+    kg = [np.asarray(fn(l), float) * np.ones(n) for fn, _ in fns]
+    w = [wi for _, wi in fns]
+    for i in range(2):
+        if not np.all(np.isfinite(kg[i])):
+            raise SpecError(f"fold.flanks.{i}.kappa_g", "not finite on the seam")
+        en.check_width(kg[i], w[i], f"fold.flanks.{i}")
+    b = np.maximum(np.abs(kg[0]), np.abs(kg[1]))
+    if np.all(b == 0):
+        raise SpecError("fold.flanks", "both flanks are straight (kappa_g = 0): a straight crease, no curvature to select")
+    D = en.bending_stiffness(material, thickness, model)
+    we = [en.ell(kg[i], w[i]) for i in range(2)]  # effective widths (exact conical factor, -> w when narrow)
+    sgn = np.array([1.0, kin.branch_sign(kg[0], kg[1], branch)])
+    S = kg[0] + kg[1]
+    c_lce = _mu(material) * float(thickness) ** 2.5 * S**2 / (4 * math.sqrt(6)) if model == "lce" else None
+    q = np.full(n, h)
+    q[[0, -1]] = h / 2  # trapezoid weights
+    A0 = [(b - np.abs(kg[i])) * (b + np.abs(kg[i])) for i in range(2)]  # kappa^2 - kg_i^2 at u = 0 (>= 0 exactly)
+    us = float(np.mean(b))
+    Es = D * float(np.mean(we[0] + we[1])) * us**2 * float(L)
+    umin = 1e-7 * us
+
+    def geometry(u):
+        A = [A0[i] + u * u for i in range(2)]
+        y = [np.sqrt(a) for a in A]
+        k2 = b * b + u * u
+        alpha = [sgn[i] * np.arctan2(y[i], kg[i]) for i in range(2)]
+        dalpha_du = [sgn[i] * kg[i] / k2 * (u / y[i]) for i in range(2)]  # |u / y| <= 1: no singularity
+        return A, y, np.sqrt(k2), alpha, dalpha_du
+
+    def ridge(kappa, alpha, dalpha_du, u):
+        if model == "lce":
+            return c_lce * kappa**-1.5, -1.5 * c_lce * kappa**-2.5 * u / kappa
+        if model == "sprung":
+            phi = en.dihedral(alpha[0], alpha[1]) - gamma
+            return 0.5 * ks * phi**2, ks * phi * (dalpha_du[0] - dalpha_du[1])
+        return np.zeros(n), np.zeros(n)
+
+    def narrow(u):
+        A, y, kappa, alpha, dadu = geometry(u)
+        p = [_diff(alpha[i], h) for i in range(2)]
+        tau = _tau_pointwise(A, p, we)
+        rr, drr = ridge(kappa, alpha, dadu, u)
+        rho, ubar = rr.copy(), q * drr
+        for i in range(2):
+            tg = tau - p[i]
+            rho += 0.5 * D * we[i] * (A[i] + 2 * tg**2 + tg**4 / A[i])
+            dF_dA = 0.5 * D * we[i] * (1 - tg**4 / A[i] ** 2)
+            dF_dtg = 0.5 * D * we[i] * (4 * tg + 4 * tg**3 / A[i])
+            ubar += q * dF_dA * 2 * u - _diff_t(q * dF_dtg, h) * dadu[i]  # tau_g = tau - a'; tau by the envelope theorem
+        return float(q @ rho), ubar, tau, rho, alpha, kappa
+
+    # initial guess: the local homogeneous equilibrium
+    if model == "lce":
+        k0 = np.maximum(lce_kappa(kg[0], kg[1], w[0], w[1], thickness), b)
+    elif model == "sprung":
+        k0 = np.array([homogeneous(kg[0][j], kg[1][j], w[0], w[1], hinge, thickness, material, branch).kappa
+                       if b[j] > 0 else us for j in range(n)])
+    else:
+        k0 = b * (1 + 1e-3)
+    if kappa0 is not None:
+        k0 = np.maximum(np.broadcast_to(np.asarray(kappa0, float), (n,)), b)
+    u0 = np.maximum(np.sqrt(np.maximum(k0**2 - b**2, 0.0)), umin)
+    lo, hi = np.full(n, umin), np.full(n, np.inf)
+    if bc == "fold_angle":
+        if end_angles is None or len(end_angles) != 2:
+            raise SpecError("shape.end_fold_angles_deg", f"got {end_angles!r}; bc fold_angle needs two angles (l = 0, l = L)")
+        for j, ang in zip((0, n - 1), end_angles):
+            try:
+                kj = kin.kappa_for_fold_angle(kg[0][j], kg[1][j], float(ang), branch)
+            except ValueError as exc:
+                raise SpecError("shape.end_fold_angles_deg", str(exc)) from None
+            u0[j] = lo[j] = hi[j] = max(math.sqrt(max(kj**2 - b[j] ** 2, 0.0)), umin)
+    bounds = list(zip(lo / us, hi / us))
+    opts = {"maxiter": maxiter, "maxfun": 4 * maxiter, "ftol": tol, "gtol": 1e-12, "maxcor": 10}
+
+    def f_narrow(x):
+        e, g, *_ = narrow(x * us)
+        return e / Es, g * us / Es
+
+    res = minimize(f_narrow, u0 / us, jac=True, method="L-BFGS-B", bounds=bounds, options=opts)
+    u = np.clip(res.x * us, lo, hi)
+    E, _, tau, rho, alpha, kappa = narrow(u)
+    ok, msg, nit = bool(res.success), str(res.message), int(res.nit)
+    extra = {"bc": bc}
+    extra["iterations"] = nit
+    at_bound = u <= umin * (1 + 1e-9)
+    return EquilibriumResult(ok, msg, l, kappa, tau, (alpha[0], alpha[1]), rho, model, energy=E,
+                             kappa_bound=b, at_bound=at_bound, extra=extra)

@@ -75,7 +75,9 @@ def test_fold_angle_inversion_roundtrip(kg1, kg2, u):
     ang = kin.fold_angle(kg1, kg2, k)
     k2 = kin.kappa_for_fold_angle(kg1, kg2, ang)
     assert np.isfinite(k2)
-    assert abs(kin.fold_angle(kg1, kg2, k2) - ang) < 1e-9
+    # at the bound d(angle)/d(kappa) is infinite, so round-off in kappa shows as ~sqrt(eps) in the angle
+    assert abs(kin.fold_angle(kg1, kg2, k2) - ang) < 5e-8
+    assert abs(k2 - k) <= 1e-9 * k or abs(u - 1) < 1e-6
 
 
 def test_fold_angle_outside_family_is_an_error():

@@ -1,0 +1,121 @@
+"""Quality of print paths against their director field, measured on the printed geometry.
+
+- angle error: length-weighted mean of the headless angle between the path tangent and the
+  director, sampled along every segment (points at most `d/4` apart), and the fraction of the
+  printed length more than 10 degrees off;
+- coverage: area fraction of the shape within half a line width of some path;
+- overlap: area fraction of the shape within half a line width of two or more different paths.
+Areas are counted on a raster of cell `grid * d` inside the shape only (a path's band is the
+union of discs of radius d/2 around its points, resampled finer than a cell).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from fabkit.lce.slicer import path_length, resample
+
+
+def headless_diff(a, b):
+    """|a - b| for directors (mod pi), in [0, pi/2]."""
+    e = np.mod(np.asarray(a) - np.asarray(b), np.pi)
+    return np.minimum(e, np.pi - e)
+
+
+def angle_errors(fld, paths, spacing):
+    """(segment lengths, angle errors in rad) at points along all paths."""
+    ls, es = [], []
+    for p in paths:
+        p = np.asarray(p, float)
+        if len(p) < 2:
+            continue
+        seg = np.diff(p, axis=0)
+        L = np.hypot(seg[:, 0], seg[:, 1])
+        n = np.maximum(1, np.ceil(L / spacing).astype(int))
+        # midpoints of n equal sub-pieces of every segment
+        k = np.repeat(np.arange(len(seg)), n)
+        first = np.repeat(np.cumsum(n) - n, n)
+        t = (np.arange(len(k)) - first + 0.5) / n[k]
+        q = p[k] + seg[k] * t[:, None]
+        ls.append(L[k] / n[k])
+        es.append(headless_diff(np.arctan2(seg[k, 1], seg[k, 0]), fld.angle(q[:, 0], q[:, 1])))
+    if not ls:
+        return np.zeros(0), np.zeros(0)
+    return np.concatenate(ls), np.concatenate(es)
+
+
+def band_counts(domain, paths, line_width, grid=0.125):
+    """(count raster of distinct paths within d/2 of each cell, inside mask, cell area)."""
+    import shapely
+
+    h = grid * line_width
+    r = 0.5 * line_width
+    x0, y0, x1, y1 = domain.bounds
+    nx, ny = int(math.ceil((x1 - x0) / h)), int(math.ceil((y1 - y0) / h))
+    xs = x0 + (np.arange(nx) + 0.5) * h
+    ys = y0 + (np.arange(ny) + 0.5) * h
+    X, Y = np.meshgrid(xs, ys)
+    inside = shapely.contains_xy(domain, X, Y)
+    count = np.zeros(ny * nx, np.int32)
+    m = int(math.ceil(r / h)) + 1
+    oi, oj = np.mgrid[-m: m + 1, -m: m + 1]
+    oi, oj = oi.ravel(), oj.ravel()
+    for p in paths:
+        q = resample(np.asarray(p, float), 0.5 * h)
+        ci = np.floor((q[:, 1] - y0) / h).astype(int)
+        cj = np.floor((q[:, 0] - x0) / h).astype(int)
+        ii, jj = ci[:, None] + oi, cj[:, None] + oj
+        ok = (ii >= 0) & (ii < ny) & (jj >= 0) & (jj < nx)
+        ok &= np.hypot(x0 + (jj + 0.5) * h - q[:, :1], y0 + (ii + 0.5) * h - q[:, 1:]) <= r
+        count[np.unique((ii * nx + jj)[ok])] += 1
+    return count.reshape(ny, nx), inside, h * h
+
+
+def layer_quality(fld, paths, line_width, grid=0.125, limit_deg=10.0) -> dict:
+    """Quality figures of one layer (see module doc)."""
+    dl, err = angle_errors(fld, paths, 0.25 * line_width)
+    total = float(dl.sum())
+    count, inside, _ = band_counts(fld.domain, paths, line_width, grid)
+    n_in = max(int(inside.sum()), 1)
+    return {
+        "mean_angle_error_deg": math.degrees(float(np.sum(dl * err)) / total) if total > 0 else 0.0,
+        "frac_length_over_10deg": float(np.sum(dl[err > math.radians(limit_deg)])) / total if total > 0 else 0.0,
+        "coverage": float(np.sum(inside & (count >= 1))) / n_in,
+        "overlap": float(np.sum(inside & (count >= 2))) / n_in,
+        "paths": len(paths),
+        "printed_length": float(sum(path_length(p) for p in paths)),
+    }
+
+
+def travel_length(layers) -> float:
+    """Straight travel between consecutive paths, within and between layers, in print order."""
+    ends = [p for lay in layers for p in lay if len(p)]
+    return float(sum(math.hypot(*(b[0] - a[-1])) for a, b in zip(ends[:-1], ends[1:])))
+
+
+def quality(fld, toolpaths, grid=0.125) -> dict:
+    """Figures for a whole run: per-layer angle error, coverage and overlap averaged over layers
+    (identical geometry measured once), path count, printed and travel length summed."""
+    d = toolpaths.line_width
+    cache, per = {}, []
+    for lay in toolpaths.layers:
+        key = _geometry_key(lay)
+        if key not in cache:
+            cache[key] = layer_quality(fld, lay, d, grid)
+        per.append(cache[key])
+    keys = ("mean_angle_error_deg", "frac_length_over_10deg", "coverage", "overlap")
+    out = {k: float(np.mean([q[k] for q in per])) for k in keys}
+    out["worst_coverage"] = min(q["coverage"] for q in per)
+    out["worst_overlap"] = max(q["overlap"] for q in per)
+    out["paths"] = int(sum(q["paths"] for q in per))
+    out["printed_length"] = float(sum(q["printed_length"] for q in per))
+    out["travel_length"] = travel_length(toolpaths.layers)
+    out["layers"] = [{k: q[k] for k in (*keys, "paths", "printed_length")} for q in per]
+    return out
+
+
+def _geometry_key(layer):
+    """Order- and direction-independent fingerprint of a layer's paths."""
+    parts = sorted((round(float(p[:, 0].sum() + p[:, 1].sum() * 1.6180339887), 6), len(p)) for p in layer)
+    return tuple(parts)

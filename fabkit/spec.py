@@ -97,6 +97,12 @@ SECTIONS: dict[str, dict[str, Field]] = {
         "layer_mode": F(str, "alternate", choices=("alternate", "shift", "same"),
                         doc="reverse order every other layer, or shift by half a spacing"),
         "plot": F(bool, True, doc="write per-layer PNG previews"),
+        "grid": F(float, 0.25, gt=0, hi=1.0, doc="spacing-control distance raster cell, in line widths"),
+        "stop": F(float, 0.75, gt=0, hi=1.0, doc="end a path where it comes within stop x line width of another"),
+        "seed": F(float, 0.9, gt=0, hi=2.0, doc="start paths only where the free distance is >= seed x line width"),
+        "tolerance": F(float, 0.002, lo=0, hi=0.1, doc="path simplification tolerance, mm"),
+        "quality_grid": F(float, 0.125, gt=0, hi=0.5, doc="raster cell of the coverage/overlap measurement, in line widths"),
+        "vs_print_diameter": F(int, 20, lo=1, hi=1000, doc="pixels per line width in the Vector Slicer path CSV"),
     },
     # --- gcode ---
     "gcode": {

@@ -1,0 +1,303 @@
+"""`fabkit sweep RECIPE --vary key.path=start:stop:count[:log] ...`: run a recipe over a grid of values.
+
+The grid is the cartesian product of the --vary axes (the first axis varies slowest). Every point is the
+recipe with the point's values set (like --set), named <recipe>-p0000, ... Outputs (in --out, default
+outputs/<recipe>_sweep/): sweep.csv (one row per point: the inputs, then every numeric/string figure of
+summary.json flattened as dotted keys, e.g. equilibrium.kappa, equilibrium.alpha.0; timing keys are left
+out so the file is byte-identical between runs and executors), sweep.png (the --y figure against the first
+axis; log axes and the fitted power-law exponent for a 1-D sweep of positive values) and sweep.json.
+
+Nothing is recomputed whose inputs did not change: within a worker the runner memoises stage results by a
+content hash of the recipe parts each stage reads (a thickness sweep runs the director stage once), and
+finished points are kept in <out>/.cache/ by a hash of their whole recipe, so re-running or extending a
+sweep computes only the new points. Executors: local (in-process, default), processes
+(concurrent.futures) and dask (dask.distributed: a LocalCluster, or --scheduler ADDRESS; falls back to
+processes when dask is not installed). Points are handed out in contiguous chunks so neighbours share a
+worker's stage cache.
+"""
+from __future__ import annotations
+
+import argparse
+import copy
+import hashlib
+import itertools
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from fabkit.errors import SpecError
+
+_WORKER_CACHE: dict = {}  # stage-result memo of this process (runner cache), reused across chunks
+
+
+# ----------------------------------------------------------------------------------------------
+# Grid
+# ----------------------------------------------------------------------------------------------
+def parse_vary(text: str) -> tuple[str, list, bool]:
+    """`key.path=start:stop:count[:log]` or `key.path=v1,v2,...` -> (key, values, log)."""
+    if "=" not in text:
+        raise SpecError("--vary", f"got {text!r}; expected key.path=start:stop:count[:log] or key.path=v1,v2,...")
+    key, rhs = text.split("=", 1)
+    key = key.strip()
+    if not key:
+        raise SpecError("--vary", f"got {text!r}; the key path is empty")
+    if ":" not in rhs:
+        import yaml
+
+        vals = [yaml.safe_load(v) for v in rhs.split(",") if v.strip()]
+        if not vals:
+            raise SpecError(f"--vary {key}", "no values")
+        return key, vals, False
+    parts = rhs.split(":")
+    if len(parts) not in (3, 4) or (len(parts) == 4 and parts[3] not in ("log", "lin")):
+        raise SpecError(f"--vary {key}", f"got {rhs!r}; expected start:stop:count or start:stop:count:log")
+    try:
+        start, stop = float(parts[0]), float(parts[1])
+        count = int(parts[2])
+    except ValueError:
+        raise SpecError(f"--vary {key}", f"got {rhs!r}; start and stop must be numbers, count an integer") from None
+    if count < 1:
+        raise SpecError(f"--vary {key}", f"got count {count}; allowed >= 1")
+    log = len(parts) == 4 and parts[3] == "log"
+    if log and (start <= 0 or stop <= 0):
+        raise SpecError(f"--vary {key}", f"got {rhs!r}; a log axis needs start, stop > 0")
+    vals = np.geomspace(start, stop, count) if log else np.linspace(start, stop, count)
+    vals = [float(v) for v in vals]
+    if not log and all(p.lstrip("+-").isdigit() for p in parts[:2]) and all(float(v).is_integer() for v in vals):
+        vals = [int(v) for v in vals]  # integer settings (print.layers=1:8:8)
+    return key, vals, log
+
+
+def grid(axes: list[tuple[str, list, bool]]) -> list[dict]:
+    """Cartesian product of the axes, first axis slowest."""
+    keys = [a[0] for a in axes]
+    if len(set(keys)) != len(keys):
+        raise SpecError("--vary", "each key may be varied only once")
+    return [dict(zip(keys, combo)) for combo in itertools.product(*[a[1] for a in axes])]
+
+
+def point_data(base: dict, point: dict, name: str) -> dict:
+    from fabkit import spec
+
+    data = copy.deepcopy(base)
+    for k, v in point.items():
+        spec.apply_override(data, f"{k}={json.dumps(v)}")
+    data["name"] = name
+    return data
+
+
+def point_key(data: dict, only) -> str:
+    """Content hash of a point: its whole recipe (name aside) and the stages asked for."""
+    blob = json.dumps({"recipe": {k: v for k, v in data.items() if k != "name"}, "only": only},
+                      sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+
+# ----------------------------------------------------------------------------------------------
+# Flattening summaries
+# ----------------------------------------------------------------------------------------------
+def flatten(summary: dict) -> dict:
+    """Dotted scalar figures of a summary (lists by index); timing and per-stage bookkeeping left out."""
+    out: dict = {}
+
+    def walk(prefix, x):
+        if isinstance(x, dict):
+            for k, v in x.items():
+                if k == "seconds" or k.endswith("_seconds"):
+                    continue
+                walk(f"{prefix}.{k}" if prefix else str(k), v)
+        elif isinstance(x, (list, tuple)):
+            if len(x) <= 16:  # short vectors only (angles, widths); long arrays belong in the point's files
+                for i, v in enumerate(x):
+                    walk(f"{prefix}.{i}", v)
+        elif isinstance(x, (bool, np.bool_)):
+            out[prefix] = int(x)
+        elif isinstance(x, (int, float, np.integer, np.floating)):
+            if np.isfinite(x):
+                out[prefix] = x.item() if isinstance(x, np.generic) else x
+        elif isinstance(x, str):
+            out[prefix] = x
+
+    walk("", {k: v for k, v in summary.items() if k not in ("stages", "recipe")})
+    return out
+
+
+# ----------------------------------------------------------------------------------------------
+# Workers
+# ----------------------------------------------------------------------------------------------
+def run_chunk(chunk: list[tuple[int, dict]], only=None, keep_dir: str | None = None) -> list[tuple[int, dict]]:
+    """Run the points of one chunk in this process (module-level stage cache): [(index, flat summary)]."""
+    from fabkit import runner, spec
+
+    rows = []
+    root = Path(keep_dir) if keep_dir else Path(tempfile.mkdtemp(prefix="fabkit-sweep-"))
+    try:
+        for i, data in chunk:
+            r = spec.build(data, f"sweep point {i}")
+            summ = runner.run_recipes([r], root, only, cache=_WORKER_CACHE, quiet=True)[0]
+            rows.append((i, flatten(summ)))
+    finally:
+        if not keep_dir:
+            import shutil
+
+            shutil.rmtree(root, ignore_errors=True)
+    return rows
+
+
+def _chunks(todo: list, parts: int) -> list[list]:
+    parts = max(1, min(parts, len(todo)))
+    bounds = np.linspace(0, len(todo), parts + 1).round().astype(int)
+    return [todo[a:b] for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+
+
+def execute(todo, only, executor: str, workers: int, scheduler: str | None, keep_dir, log=print):
+    """Run (index, data) points with the chosen executor; returns {index: flat summary}."""
+    if not todo:
+        return {}
+    if executor == "dask":
+        try:
+            from dask.distributed import Client, LocalCluster
+        except ImportError:
+            log("fabkit sweep: dask.distributed is not installed (pip install 'fabkit[dask]'); using local processes")
+            executor = "processes"
+        else:
+            cluster = None
+            if scheduler:
+                client = Client(scheduler)
+            else:
+                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                       dashboard_address=None)
+                client = Client(cluster)
+            try:
+                nworkers = max(1, len(client.scheduler_info().get("workers", {})) or workers)
+                futs = client.map(run_chunk, _chunks(todo, nworkers), only=only, keep_dir=keep_dir, pure=False)
+                return {i: row for part in client.gather(futs) for i, row in part}
+            finally:
+                client.close()
+                if cluster is not None:
+                    cluster.close()
+    if executor == "processes" and workers > 1 and len(todo) > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            parts = list(pool.map(run_chunk, _chunks(todo, workers), itertools.repeat(only), itertools.repeat(keep_dir)))
+        return {i: row for part in parts for i, row in part}
+    return {i: row for i, row in run_chunk(todo, only, keep_dir)}
+
+
+# ----------------------------------------------------------------------------------------------
+# The sweep
+# ----------------------------------------------------------------------------------------------
+def fit_exponent(x, y):
+    """Least-squares slope of log y against log x (positive points only); None with fewer than 2."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    ok = (x > 0) & (y > 0) & np.isfinite(x) & np.isfinite(y)
+    if ok.sum() < 2 or np.ptp(np.log(x[ok])) == 0:
+        return None
+    return float(np.polyfit(np.log(x[ok]), np.log(y[ok]), 1)[0])
+
+
+def sweep(recipe_path, axes, out_dir=None, overrides=(), only=None, executor="local", workers=None,
+          scheduler=None, y=None, keep_points=False, log=print) -> dict:
+    """Run the grid and write sweep.csv, sweep.png, sweep.json. Returns the sweep.json content."""
+    from fabkit import spec
+    from fabkit.io import sweep_io
+
+    if executor not in ("local", "processes", "dask"):
+        raise SpecError("--executor", f"got {executor!r}; allowed: local, processes, dask")
+    base = spec.load_data(recipe_path, overrides)
+    base_name = base.get("name", Path(recipe_path).stem)
+    if not axes:
+        raise SpecError("--vary", "give at least one --vary key.path=start:stop:count[:log]")
+    points = grid(axes)
+    datas = [point_data(base, p, f"{base_name}-p{i:04d}") for i, p in enumerate(points)]
+    for i, d in enumerate(datas):  # every point must be a valid recipe before anything runs
+        try:
+            spec.build(d, str(recipe_path))
+        except SpecError as exc:
+            raise SpecError(exc.path, f"{exc.args[0].split(': ', 1)[-1]} (sweep point {i}: "
+                            + ", ".join(f"{k}={v}" for k, v in points[i].items()) + ")") from None
+    out = Path(out_dir) if out_dir else Path.cwd() / "outputs" / f"{base_name}_sweep"
+    cache_dir = out / ".cache"
+    cache_dir.mkdir(parents=True, exist_ok=True)
+    keys = [point_key(d, only) for d in datas]
+    rows: dict[int, dict] = {}
+    for i, k in enumerate(keys):
+        f = cache_dir / f"{k}.json"
+        if f.exists():
+            rows[i] = json.loads(f.read_text())
+    todo = [(i, datas[i]) for i in range(len(datas)) if i not in rows]
+    workers = int(workers or os.cpu_count() or 1)
+    keep_dir = str(out / "points") if keep_points else None
+    new = execute(todo, only, executor, workers, scheduler, keep_dir, log)
+    for i, row in new.items():
+        (cache_dir / f"{keys[i]}.json").write_text(json.dumps(row, sort_keys=True, allow_nan=False))
+        rows[i] = row
+    table = [rows[i] for i in range(len(points))]
+
+    inputs = [a[0] for a in axes]
+    columns = list(inputs)
+    for row in table:
+        for k in row:
+            if k not in columns:
+                columns.append(k)
+    records = [[points[i][k] for k in inputs] + [table[i].get(k, "") for k in columns[len(inputs):]]
+               for i in range(len(points))]
+    numeric = [c for c in columns[len(inputs):] if all(isinstance(r.get(c), (int, float)) for r in table)]
+    if y is None:
+        y = "equilibrium.kappa" if "equilibrium.kappa" in numeric else (numeric[0] if numeric else None)
+    elif y not in numeric:
+        raise SpecError("--y", f"got {y!r}; allowed (numeric in every point): {', '.join(numeric) or 'none'}")
+    meta = {"recipe": str(recipe_path), "name": base_name, "vary": [{"key": k, "values": v, "log": lg} for k, v, lg in axes],
+            "overrides": list(overrides), "only": only, "points": len(points), "y": y}
+    files = [sweep_io.write_table(out / "sweep.csv", columns, records)]
+    if y is not None:
+        xs = [points[i][inputs[0]] for i in range(len(points))]
+        ys = [table[i][y] for i in range(len(points))]
+        if len(axes) == 1 and all(isinstance(v, (int, float)) for v in xs):
+            meta["exponent"] = fit_exponent(xs, ys)
+        groups = [tuple(points[i][k] for k in inputs[1:]) for i in range(len(points))]
+        files.append(sweep_io.plot_sweep(out / "sweep.png", xs, ys, groups, inputs, y, axes[0][2] or len(axes) == 1,
+                                         meta.get("exponent")))
+    meta["files"] = files
+    (out / "sweep.json").write_text(json.dumps(meta, indent=2, allow_nan=False) + "\n")
+    log(f"fabkit sweep: {len(points)} points ({len(new)} computed, {len(points) - len(new)} reused) -> {out}"
+        + (f"; fitted exponent d log {y} / d log {inputs[0]} = {meta['exponent']:.6f}" if meta.get("exponent") is not None else ""))
+    return meta
+
+
+def _parser():
+    p = argparse.ArgumentParser(prog="fabkit sweep", description="Run a recipe over a grid of values (cartesian product).")
+    p.add_argument("recipe")
+    p.add_argument("--vary", action="append", default=[], metavar="KEY.PATH=START:STOP:COUNT[:log]",
+                   help="an axis of the grid (repeatable); or KEY.PATH=v1,v2,...")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY.PATH=VALUE",
+                   help="fixed override applied to every point (repeatable)")
+    p.add_argument("--only", help="comma-separated stages to run instead of the recipe's list")
+    p.add_argument("--out", help="output directory (default outputs/<recipe>_sweep)")
+    p.add_argument("--executor", default="local", choices=("local", "processes", "dask"))
+    p.add_argument("--workers", type=int, default=None, help="processes / dask workers (default: CPU count)")
+    p.add_argument("--scheduler", default=None, help="dask scheduler address (default: a LocalCluster)")
+    p.add_argument("--y", default=None, help="summary figure to plot (default equilibrium.kappa when present)")
+    p.add_argument("--keep-points", action="store_true", help="keep every point's run under <out>/points/")
+    return p
+
+
+def sweep_main(argv=None) -> int:
+    """Entry point for `fabkit sweep` (called from fabkit.cli)."""
+    args = _parser().parse_args(argv)
+    try:
+        from fabkit.cli import _only
+
+        only = _only(args.only)
+        sweep(args.recipe, [parse_vary(v) for v in args.vary], args.out, args.overrides, only, args.executor,
+              args.workers, args.scheduler, args.y, args.keep_points,
+              log=lambda m: print(m, file=sys.stderr))
+        return 0
+    except SpecError as exc:
+        print(f"fabkit: error: {exc}", file=sys.stderr)
+        return 2

@@ -58,6 +58,9 @@ SECTIONS: dict[str, dict[str, Field]] = {
         "formats": F("strs", ["ply", "obj", "stl"], choices=("ply", "obj", "stl"), doc="mesh formats"),
         "plot": F(bool, True, doc="write PNG previews"),
         "table_points": F(int, 61, lo=2, hi=10001, doc="rows of the isometry-family table"),
+        "equilibrium_nodes": F(int, 201, lo=5, hi=20001, doc="seam nodes of the inhomogeneous equilibrium solver"),
+        "end_fold_angles_deg": F("floats", [], lo=-360, hi=360,
+                                 doc="inhomogeneous equilibrium: fold angles a1-a2 imposed at l=0 and l=L (empty: free ends)"),
     },
     # --- paper (cut files) ---
     "paper": {
@@ -620,6 +623,9 @@ def _plain(x):
 # ----------------------------------------------------------------------------------------------
 # YAML loading and --set overrides
 # ----------------------------------------------------------------------------------------------
+_STATE_KEYS = ("kappa", "fold_angle_deg", "mode")
+
+
 def apply_override(data: dict, assignment: str) -> None:
     """`key.path=value` with a YAML-typed value; list items by index (fold.flanks.0.width=10)."""
     import yaml
@@ -644,6 +650,9 @@ def apply_override(data: dict, assignment: str) -> None:
                 node[k] = [] if nxt.isdigit() else {}
             node = node[k]
     last = keys[-1]
+    if keys[:-1] == ["state"] and last in _STATE_KEYS and isinstance(node, dict):
+        for k in _STATE_KEYS:  # the state keys exclude each other: setting one replaces the others
+            node.pop(k, None)
     if isinstance(node, list):
         if not last.isdigit() or int(last) > len(node):
             raise SpecError(path, f"no list item {last}")

@@ -146,7 +146,7 @@ def test_vector_slicer_csv_import(tmp_path):
     assert np.allclose(per_layer, [40.2, 2.0, 40.2, 2.0])
     b = rd.bounds(True)
     assert np.allclose([b[0], b[3]], [50.0, 70.0])
-    for bad, msg in (("0,0,400,0\n", "outside"), ("# Print diameter: 4\n# Start of pattern\n1,2,3\n# End of pattern\n", "even"),
+    for bad, msg in (("0,0,400,0\n", "outside"), ("# Print diameter: 4\n# Start of pattern\n1,2,3\n# End of pattern\n", "odd"),
                      ("# Start of pattern\n0,0,4,0\n# End of pattern\n", "diameter")):
         f.write_text(bad if bad.startswith("#") else "# Print diameter: 4\n" + bad)
         with pytest.raises(SpecError, match=msg):

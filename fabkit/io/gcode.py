@@ -121,8 +121,12 @@ def header_lines(job) -> list[str]:
 
 def gcode_bytes(job) -> bytes:
     """The complete file. Deterministic: depends only on the job."""
-    body, lengths = move_lines(job.code, job.xyz, job.rate, job.fword)
-    offs = np.concatenate([[0], np.cumsum(lengths)])
+    # chunks keep the character matrices small (cache-friendly, bounded memory)
+    step = 1 << 17
+    parts = [move_lines(job.code[i:i + step], job.xyz[i:i + step], job.rate[i:i + step], job.fword[i:i + step])
+             for i in range(0, max(job.n_moves, 1), step)]
+    body = b"".join(b for b, _ in parts)
+    offs = np.concatenate([[0], np.cumsum(np.concatenate([n for _, n in parts]))])
     out = ["".join(command_line((";", (t,))) + "\n" for t in header_lines(job)).encode()]
     at = 0
     for idx, cmd in job.events:
@@ -145,82 +149,21 @@ def write_gcode(job, path) -> str:
 
 
 # ----------------------------------------------------------------------------------------------
-# Path files the stage can print
+# Path files the stage can print (readers live in fabkit.io.paths_io)
 # ----------------------------------------------------------------------------------------------
-def read_paths_csv(path, key: str = "gcode.paths") -> list:
-    """fabkit paths.csv (header `layer,path,x,y`, one row per point, mm) -> layers of (n, 2) paths."""
-    text = Path(path).read_text()
-    first, _, rest = text.partition("\n")
-    if first.strip().replace(" ", "") != "layer,path,x,y":
-        raise SpecError(key, f"{Path(path).name}: expected the header 'layer,path,x,y', got {first.strip()[:60]!r}")
-    try:
-        a = np.loadtxt(rest.splitlines(), delimiter=",", ndmin=2) if rest.strip() else np.zeros((0, 4))
-    except ValueError as exc:
-        raise SpecError(key, f"{Path(path).name}: cannot parse rows ({exc})") from None
-    if a.shape[1] != 4:
-        raise SpecError(key, f"{Path(path).name}: expected 4 columns layer,path,x,y")
-    if not np.all(np.isfinite(a)):
-        raise SpecError(key, f"{Path(path).name}: contains NaN or infinite values")
-    if len(a) == 0:
-        raise SpecError(key, f"{Path(path).name}: no path points")
-    lp = a[:, :2].astype(np.int64)
-    if np.any(lp < 0) or np.any(lp != a[:, :2]):
-        raise SpecError(key, f"{Path(path).name}: layer and path must be non-negative integers")
-    cut = np.flatnonzero(np.any(np.diff(lp, axis=0) != 0, axis=1)) + 1
-    layers = [[] for _ in range(int(lp[:, 0].max()) + 1)]
-    for chunk_lp, chunk in zip(np.split(lp, cut), np.split(a[:, 2:], cut)):
-        layers[int(chunk_lp[0, 0])].append(chunk)
-    return layers
-
-
-def read_vector_slicer_csv(path, line_width: float, key: str = "gcode.paths") -> list:
-    """Vector Slicer path CSV -> one layer of paths (mm) per pattern block. Paths are integer pixel
-    coordinates `x1,y1,x2,y2,...`; mm per pixel = line width / print diameter (pixels)."""
-    name = Path(path).name
-    diameter = None
-    blocks, cur = [], None
-    for n, raw in enumerate(Path(path).read_text().splitlines(), 1):
-        line = raw.strip()
-        if not line:
-            continue
-        if line.startswith("#"):
-            low = line[1:].strip().lower()
-            if low.startswith("print diameter"):
-                try:
-                    diameter = float(line.split(":", 1)[1])
-                except (IndexError, ValueError):
-                    raise SpecError(key, f"{name} line {n}: cannot read the print diameter from {line!r}") from None
-            elif low.startswith("start of pattern"):
-                cur = []
-            elif low.startswith("end of pattern"):
-                if cur is not None:
-                    blocks.append(cur)
-                cur = None
-            continue
-        if cur is None:
-            raise SpecError(key, f"{name} line {n}: path outside a '# Start of pattern' ... '# End of pattern' block")
-        try:
-            v = np.array([int(t) for t in line.rstrip(",").split(",")], float)
-        except ValueError:
-            raise SpecError(key, f"{name} line {n}: expected integer pixels x1,y1,x2,y2,...") from None
-        if v.size % 2 or v.size < 4:
-            raise SpecError(key, f"{name} line {n}: expected an even number (>= 4) of coordinates, got {v.size}")
-        cur.append(v.reshape(-1, 2))
-    if diameter is None or not diameter > 0:
-        raise SpecError(key, f"{name}: missing or invalid '# Print diameter: <pixels>' header")
-    if not blocks:
-        raise SpecError(key, f"{name}: no '# Start of pattern' ... '# End of pattern' block")
-    scale = line_width / diameter
-    return [[p * scale for p in b] for b in blocks]
-
-
 def read_path_file(path, line_width: float, key: str = "gcode.paths") -> list:
-    """Either layout, told apart by the first line."""
+    """fabkit paths.csv (mm) or a Vector Slicer path CSV (integer pixels, mm per pixel = line width /
+    print diameter), told apart by the first line; one layer (pattern block) per list item.
+    Errors name `key` (the recipe key that pointed at the file)."""
+    from fabkit.io import paths_io
+
     p = Path(path)
     try:
         first = p.read_text().lstrip().split("\n", 1)[0]
+        if first.startswith("#"):
+            return paths_io.read_vector_slicer_csv(p, line_width)[0]
+        return paths_io.read_paths_csv(p)
     except OSError as exc:
         raise SpecError(key, f"cannot read {path}: {exc.strerror}") from None
-    if first.startswith("#"):
-        return read_vector_slicer_csv(p, line_width, key)
-    return read_paths_csv(p, key)
+    except SpecError as exc:
+        raise SpecError(key, str(exc)) from None

@@ -14,26 +14,32 @@ def write_job_png(path: Path, job, title: str = "") -> str:
     from matplotlib.collections import LineCollection
     from matplotlib.lines import Line2D
 
-    from fabkit.lce.job import CLEAN, G1, PATTERN, PRIME, TRAVEL
+    from fabkit.lce.job import CLEAN, PATTERN, PRIME, TRAVEL
 
     start = np.vstack([[0.0, 0.0, job.params.safe_z], job.xyz[:-1]])
-    seg = np.stack([start[:, :2], job.xyz[:, :2]], axis=1)
-    moved = np.any(seg[:, 0] != seg[:, 1], axis=1)
     fig = figure(7.0, 5.5)
     ax = fig.add_subplot()
     import matplotlib
 
     cmap = matplotlib.colormaps["viridis"]
     n_layers = max(1, int(job.layer.max()) + 1)
-    trav = moved & (job.role == TRAVEL) & (np.arange(job.n_moves) > 0)
-    high = trav & (np.minimum(start[:, 2], job.xyz[:, 2]) >= job.params.safe_z - 1e-9)
-    ax.add_collection(LineCollection(seg[trav & ~high], colors="0.55", linewidths=0.5, linestyles=(0, (3, 2))))
-    ax.add_collection(LineCollection(seg[high], colors="0.8", linewidths=0.5, linestyles=(0, (1, 2))))
-    pat = moved & (job.role == PATTERN) & (job.code == G1)
-    ax.add_collection(LineCollection(seg[pat], colors=cmap(job.layer[pat] / max(1, n_layers - 1)), linewidths=0.7))
-    for role, colour in ((PRIME, "tab:red"), (CLEAN, "tab:orange")):
-        m = moved & (job.role == role)
-        ax.add_collection(LineCollection(seg[m], colors=colour, linewidths=1.2))
+    # runs of consecutive rows of one kind become one polyline (start point + the run's endpoints)
+    high = (job.role == TRAVEL) & (np.minimum(start[:, 2], job.xyz[:, 2]) >= job.params.safe_z - 1e-9)
+    kind = np.where(job.role == TRAVEL, np.where(high, -2, -1), job.role.astype(np.int64) * 1000 + job.layer + 1)
+    kind[0] = -3  # the first move (from home) is not drawn
+    cut = np.flatnonzero(np.diff(kind) != 0) + 1
+    runs = {}
+    for a, b in zip(np.r_[0, cut], np.r_[cut, job.n_moves]):
+        runs.setdefault(int(kind[a]), []).append(np.vstack([start[a, :2], job.xyz[a:b, :2]]))
+    style = {-1: dict(colors="0.55", linewidths=0.5, linestyles=(0, (3, 2))),
+             -2: dict(colors="0.8", linewidths=0.5, linestyles=(0, (1, 2)))}
+    for k, lines in sorted(runs.items()):
+        if k in style:
+            ax.add_collection(LineCollection(lines, **style[k]))
+        elif k // 1000 == PATTERN:
+            ax.add_collection(LineCollection(lines, colors=[cmap((k % 1000 - 1) / max(1, n_layers - 1))], linewidths=0.7))
+        elif k // 1000 in (PRIME, CLEAN):
+            ax.add_collection(LineCollection(lines, colors="tab:red" if k // 1000 == PRIME else "tab:orange", linewidths=1.2))
     for o in job.objects:
         if o["kind"] == "sample":
             x0, y0, x1, y1 = o["bbox"]

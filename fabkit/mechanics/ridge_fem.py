@@ -248,7 +248,7 @@ def newton(model: Model, u, tol: float, max_iter: int = 200):
     return u, model.energy(u), max_iter, False, f"Newton did not converge in {max_iter} iterations (decrement {dec:.3g})", dec
 
 
-def _levels(nodes: int, coarsest: int = 25) -> list[int]:
+def _levels(nodes: int, coarsest: int = 13) -> list[int]:
     lv = [nodes]
     while (lv[-1] + 1) // 2 >= coarsest:
         lv.append((lv[-1] + 1) // 2)

@@ -84,6 +84,13 @@ def _attempt(p, xi, y0, tol, a1, a2, max_nodes):
 
 
 def solve(p: rg.Problem, nodes: int, tol=None) -> rg.RidgeResult:
+    sol, ok, msg, its = solve_branches(p, nodes, tol)
+    return _result(p, nodes, sol, ok, msg, its)
+
+
+def solve_branches(p: rg.Problem, nodes: int, tol=None, force_continuation=False):
+    """The BVP itself: (solve_bvp solution on xi in [0, 1] or None, ok, message, iterations).
+    y[0:4] = (theta, w, P, U) on flank 1 (x = xi l1/f), y[4:8] on flank 2 (x = -xi l2/f)."""
     tol = max(1e-8 if tol is None else float(tol), 1e-8)
     max_nodes = 20000
     xi = np.unique(np.concatenate([rg.side_points(p, nodes // 2, 1)[1:] / p.l1,
@@ -92,7 +99,7 @@ def solve(p: rg.Problem, nodes: int, tol=None) -> rg.RidgeResult:
     xi = np.concatenate([[0.0], xi[xi > 0]])
     res = _attempt(p, xi, _guess(p, xi), tol, p.a1, p.a2, max_nodes)
     its, steps = res.niter, 0
-    if res.status != 0:  # continuation in the angles from the cylinder
+    if res.status != 0 or force_continuation:  # continuation in the angles from the cylinder
         tau, dtau, sol = 0.0, 0.25, None
         while tau < 1.0 and dtau > 1e-3:
             tn = min(1.0, tau + dtau)
@@ -111,15 +118,15 @@ def solve(p: rg.Problem, nodes: int, tol=None) -> rg.RidgeResult:
                 dtau /= 2
         if sol is not None and tau >= 1.0:
             res = sol
+        elif force_continuation:
+            steps = 0
     ok = res.status == 0
     msg = ("converged" + (f" (angle continuation, {steps} steps)" if steps else "")) if ok else \
         f"solve_bvp did not converge: {res.message}"
     if not np.all(np.isfinite(res.y)):
         ok, msg = False, f"solve_bvp diverged: {res.message}"
-        res_y = None
-    else:
-        res_y = res
-    return _result(p, nodes, xi, res_y, ok, msg, its)
+        return None, ok, msg, its
+    return res, ok, msg, its
 
 
 def _eval(p, sol, s):
@@ -133,7 +140,7 @@ def _eval(p, sol, s):
     return th, w, U
 
 
-def _result(p, nodes, xi, sol, ok, msg, its):
+def _result(p, nodes, sol, ok, msg, its):
     """Profile, Z by Gauss quadrature of sin(theta), and the full shell energy of the profile.
     A failed solve (sol None) reports its finite initial guess, with success False."""
     from fabkit.mechanics.ridge_analytic import quad_grid

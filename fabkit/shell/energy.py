@@ -1,0 +1,292 @@
+"""Active-shell energy of an LCE sheet on linear triangles: stretch + bend against a programmed metric.
+
+Target metric per triangle (reference coordinates): abar = lp_par^2 n(x)n + lp_perp^2 n_perp(x)n_perp,
+bbar = 0 (flat target curvature). Thickness t, shear modulus mu.
+
+Stretch (incompressible neo-Hookean sheet, plane stress with the thickness eliminated):
+    W_s = (mu t / 2) (tr(abar^-1 a) + det abar / det a - 3) per unit target area,
+a = F^T F the deformed metric of the triangle. For small strain e (in the abar frame) this is
+2 mu t (e1^2 + e2^2 + e1 e2), i.e. Young's modulus 3 mu, Y = 3 mu t, as in the paper's ridge theory.
+Bend (Koiter form for nu = 1/2, incompressible): W_b = (mu t^3 / 12) (tr(X^2) + tr(X)^2) with
+X = abar^-1 b; a cylinder of curvature k costs (D/2) k^2 with D = mu t^3 / 3.
+Both are integrated over the target area sqrt(det abar) dA_ref.
+
+Discrete curvature: for each triangle a quadratic r(x, y) is interpolated through six nodes -- its
+three vertices and the three vertices opposite across its edges (at the boundary, the nearest
+other nodes that keep the fit well posed) -- as in MorphoShell. b_ij = r_,ij . n. Why: it uses only nodal positions (no rotation unknowns), the
+second derivatives of an interpolating quadratic converge to the surface's (O(h), O(h^2) on
+regular meshes), and its energy is smooth, so the exact Hessian exists and Newton converges.
+n is the triangle's own normal (always defined while the triangle is), not the fit's, so a badly
+shaped boundary patch cannot make the energy singular.
+Hinge-angle (dihedral) bending would need mesh-dependent calibration and converges only on
+regular meshes.
+
+Everything here is a pure vectorised function of the node positions; the derivatives are exact
+(hand-derived, checked against finite differences in tests/test_shell_energy.py).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class Model:
+    """Precomputed per mesh: geometry of the reference triangles and the bending patches."""
+
+    tri: np.ndarray       # (T, 3) nodes
+    G: np.ndarray         # (T, 3, 2) gradients of the linear shape functions (reference)
+    area: np.ndarray      # (T,) reference areas
+    patch: np.ndarray     # (T, 6) patch nodes (first three = the triangle)
+    W: np.ndarray         # (T, 5, 6) weights for r_x, r_y, r_xx, r_xy, r_yy at the centroid
+    psi: np.ndarray       # (T,) director angle per triangle
+    n_nodes: int
+
+
+@dataclass
+class Target:
+    ai: np.ndarray        # (T, 2, 2) abar^-1
+    det: np.ndarray       # (T,) det abar
+    aw: np.ndarray        # (T,) target area = area * sqrt(det abar)
+    cs: float             # mu t / 2
+    cb: float             # mu t^3 / 12
+    M: np.ndarray         # (T, 3, 3) bending quadratic form in (b11, b12, b22), incl. area
+
+
+def triangle_director(points, tri, angle) -> np.ndarray:
+    """Headless average of the director over each triangle: mean Q-tensor (cos 2psi, sin 2psi) at
+    the centroid and the three points halfway to the vertices (never at a vertex, where a defect
+    may sit)."""
+    p = points[tri]
+    c = p.mean(axis=1)
+    q = np.concatenate([c[:, None], 0.5 * (p + c[:, None])], axis=1)  # (T, 4, 2)
+    psi = angle(q[..., 0], q[..., 1])
+    return 0.5 * np.arctan2(np.sin(2 * psi).mean(axis=1), np.cos(2 * psi).mean(axis=1))
+
+
+def _patches(points, tri):
+    """Six patch nodes per triangle: own vertices, then the opposite vertex across edge (1,2), (2,0),
+    (0,1); missing ones (boundary) from the nearest nodes that keep the quadratic fit well posed."""
+    T = len(tri)
+    edges = np.stack([tri[:, [1, 2]], tri[:, [2, 0]], tri[:, [0, 1]]], axis=1)  # (T, 3, 2)
+    key = np.sort(edges, axis=2).reshape(-1, 2)
+    k1 = key[:, 0].astype(np.int64) * (len(points) + 1) + key[:, 1]
+    order = np.argsort(k1, kind="stable")
+    ks = k1[order]
+    opp = np.full(3 * T, -1, np.int64)
+    same = np.flatnonzero(ks[1:] == ks[:-1])
+    a, b = order[same], order[same + 1]
+    third = tri.reshape(-1)  # edge slot j of triangle t is opposite vertex j
+    opp[a] = third[b]
+    opp[b] = third[a]
+    patch = np.concatenate([tri, opp.reshape(T, 3)], axis=1)
+    bad = np.flatnonzero((patch < 0).any(axis=1))
+    if len(bad):
+        # candidate nodes: all nodes of triangles touching the triangle's vertices (2-ring if needed)
+        from scipy.spatial import cKDTree
+
+        tree = cKDTree(points)
+        cen = points[tri[bad]].mean(axis=1)
+        _, near = tree.query(cen, k=min(20, len(points)))
+        for i, t in enumerate(bad):
+            chosen = [int(v) for v in patch[t] if v >= 0]
+            for v in near[i]:
+                if len(chosen) == 6:
+                    break
+                if v in chosen:
+                    continue
+                trial = chosen + [int(v)]
+                if len(trial) == 6 and _cond(points, trial) > 1e4:
+                    continue
+                chosen = trial
+            patch[t] = chosen[:6]
+    return patch
+
+
+def _vander(pts, c, h):
+    u = (pts[..., 0] - c[..., None, 0]) / h[..., None]
+    v = (pts[..., 1] - c[..., None, 1]) / h[..., None]
+    return np.stack([np.ones_like(u), u, v, u * u, u * v, v * v], axis=-1)
+
+
+def _cond(points, idx):
+    p = points[idx]
+    c = p[:3].mean(axis=0)
+    h = np.sqrt(np.ptp(p[:, 0]) * np.ptp(p[:, 1]) + 1e-300)
+    return np.linalg.cond(_vander(p[None], c[None], np.array([h]))[0])
+
+
+def build_model(points, tri, angle) -> Model:
+    points = np.asarray(points, float)
+    tri = np.asarray(tri, np.int64)
+    p = points[tri]
+    e1, e2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+    Dm = np.stack([e1, e2], axis=2)  # (T, 2, 2) columns = reference edges
+    area = 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    if np.any(area <= 0):
+        raise ValueError("triangles must be counter-clockwise and non-degenerate")
+    Dinv = np.linalg.inv(Dm)  # rows: d(xi)/dx
+    G = np.zeros((len(tri), 3, 2))
+    G[:, 1] = Dinv[:, 0]
+    G[:, 2] = Dinv[:, 1]
+    G[:, 0] = -G[:, 1] - G[:, 2]
+    patch = _patches(points, tri)
+    pp = points[patch]
+    c = p.mean(axis=1)
+    h = np.sqrt(area)
+    Vi = np.linalg.inv(_vander(pp, c, h))  # (T, 6 coeff, 6 nodes)
+    # tangents from the triangle itself (linear shape functions): its normal is defined whenever the
+    # triangle is, whereas the fit's tangents can degenerate on a poorly shaped boundary patch
+    lin = np.concatenate([G, np.zeros((len(tri), 3, 2))], axis=1)  # (T, 6, 2)
+    W = np.stack([lin[:, :, 0], lin[:, :, 1], 2 * Vi[:, 3] / h[:, None] ** 2,
+                  Vi[:, 4] / h[:, None] ** 2, 2 * Vi[:, 5] / h[:, None] ** 2], axis=1)
+    psi = triangle_director(points, tri, angle)
+    return Model(tri, G, area, patch, W, psi, len(points))
+
+
+def target(model: Model, lam_par: float, lam_perp: float, thickness: float, mu: float) -> Target:
+    """Programmed metric abar = lpar^2 n n + lperp^2 n_perp n_perp, and the bending form."""
+    c, s = np.cos(model.psi), np.sin(model.psi)
+    n = np.stack([c, s], axis=1)
+    m = np.stack([-s, c], axis=1)
+    ab = lam_par ** 2 * n[:, :, None] * n[:, None, :] + lam_perp ** 2 * m[:, :, None] * m[:, None, :]
+    ai = n[:, :, None] * n[:, None, :] / lam_par ** 2 + m[:, :, None] * m[:, None, :] / lam_perp ** 2
+    det = np.full(len(ab), (lam_par * lam_perp) ** 2)
+    aw = model.area * lam_par * lam_perp
+    cs, cb = 0.5 * mu * thickness, mu * thickness ** 3 / 12.0
+    # b = sum_c beta_c B_c with B = E11, E12 + E21, E22; tr(X^2) = beta^T K beta, tr X = m . beta
+    B = np.zeros((3, 2, 2))
+    B[0, 0, 0] = 1
+    B[1, 0, 1] = B[1, 1, 0] = 1
+    B[2, 1, 1] = 1
+    AB = np.einsum("tij,cjk->tcik", ai, B)
+    K = np.einsum("tcij,tdji->tcd", AB, AB)
+    mv = np.einsum("tcii->tc", AB)
+    M = (aw * cb)[:, None, None] * (K + mv[:, :, None] * mv[:, None, :])
+    return Target(ai, det, aw, cs, cb, M)
+
+
+# ---------------------------------------------------------------------------------------------
+def _skew(v):
+    z = np.zeros(v.shape[:-1])
+    return np.stack([np.stack([z, -v[..., 2], v[..., 1]], -1),
+                     np.stack([v[..., 2], z, -v[..., 0]], -1),
+                     np.stack([-v[..., 1], v[..., 0], z], -1)], -2)
+
+
+def stretch_metric(model: Model, X: np.ndarray):
+    F = np.einsum("tvj,tvi->tji", X[model.tri], model.G)  # (T, 3, 2)
+    return F, np.einsum("tji,tjk->tik", F, F)
+
+
+def bend_terms(model: Model, X: np.ndarray):
+    Xp = X[model.patch]  # (T, 6, 3)
+    r = np.einsum("tck,tkj->tcj", model.W, Xp)  # (T, 5, 3): r_x, r_y, r_xx, r_xy, r_yy
+    N = np.cross(r[:, 0], r[:, 1])
+    nN = np.linalg.norm(N, axis=1)
+    n = N / nN[:, None]
+    beta = np.einsum("tcj,tj->tc", r[:, 2:], n)
+    return r, N, nN, n, beta
+
+
+def energy(model: Model, tg: Target, X: np.ndarray) -> float:
+    """Total energy; +inf if a triangle is inverted or degenerate."""
+    F, a = stretch_metric(model, X)
+    d = a[:, 0, 0] * a[:, 1, 1] - a[:, 0, 1] ** 2
+    if not np.all(d > 0):
+        return np.inf
+    tr = np.einsum("tij,tji->t", tg.ai, a)
+    Es = np.sum(tg.aw * tg.cs * (tr + tg.det / d - 3.0))
+    _, _, nN, _, beta = bend_terms(model, X)
+    if not np.all(nN > 0):
+        return np.inf
+    Eb = np.einsum("tc,tcd,td->", beta, tg.M, beta)
+    return float(Es + Eb)
+
+
+def energy_parts(model: Model, tg: Target, X: np.ndarray):
+    """Per-triangle stretch and bend energy densities (per target area) and curvature tensors."""
+    F, a = stretch_metric(model, X)
+    d = a[:, 0, 0] * a[:, 1, 1] - a[:, 0, 1] ** 2
+    tr = np.einsum("tij,tji->t", tg.ai, a)
+    ws = tg.cs * (tr + tg.det / d - 3.0)
+    _, _, _, _, beta = bend_terms(model, X)
+    wb = np.einsum("tc,tcd,td->t", beta, tg.M, beta) / tg.aw
+    return ws, wb, a, beta
+
+
+def derivatives(model: Model, tg: Target, X: np.ndarray, exact: bool = True):
+    """Energy, gradient (N, 3) and element Hessians: stretch (T, 9, 9) and bend (T, 18, 18).
+
+    exact=False gives the convex (positive semi-definite) approximation used far from equilibrium:
+    compressive geometric stiffness of the stretch term dropped (stress replaced by its positive
+    part) and the bend Hessian by its Gauss-Newton part 2 J^T M J.
+    """
+    T = len(model.tri)
+    G = model.G
+    F, a = stretch_metric(model, X)
+    d = a[:, 0, 0] * a[:, 1, 1] - a[:, 0, 1] ** 2
+    if not np.all(d > 0):
+        raise FloatingPointError("inverted triangle")
+    c = tg.aw * tg.cs
+    adj = np.stack([np.stack([a[:, 1, 1], -a[:, 0, 1]], -1), np.stack([-a[:, 1, 0], a[:, 0, 0]], -1)], -2)
+    tr = np.einsum("tij,tji->t", tg.ai, a)
+    Es = np.sum(c * (tr + tg.det / d - 3.0))
+    S = c[:, None, None] * (tg.ai - (tg.det / d ** 2)[:, None, None] * adj)  # dW/da (symmetric)
+    gs = 2 * np.einsum("tji,tik,tvk->tvj", F, S, G)  # (T, 3 nodes, 3)
+    # material part: J^T H_W J in the components (a11, a22, a12)
+    f1, f2 = F[:, :, 0], F[:, :, 1]
+    J = np.empty((T, 3, 3, 3))
+    J[:, 0] = 2 * G[:, :, 0, None] * f1[:, None]
+    J[:, 1] = 2 * G[:, :, 1, None] * f2[:, None]
+    J[:, 2] = G[:, :, 0, None] * f2[:, None] + G[:, :, 1, None] * f1[:, None]
+    J = J.reshape(T, 3, 9)
+    gd = np.stack([a[:, 1, 1], a[:, 0, 0], -2 * a[:, 0, 1]], 1)
+    Hd = np.array([[0.0, 1, 0], [1, 0, 0], [0, 0, -2]])
+    HW = (c * tg.det)[:, None, None] * (2 * gd[:, :, None] * gd[:, None, :] / d[:, None, None] ** 3
+                                        - Hd / d[:, None, None] ** 2)
+    Hs = np.matmul(J.transpose(0, 2, 1), np.matmul(HW, J))
+    Sg = S
+    if not exact:  # positive part of the stress: drop compressive geometric stiffness
+        ev, evec = np.linalg.eigh(S)
+        Sg = np.einsum("tik,tk,tjk->tij", evec, np.maximum(ev, 0), evec)
+    Kg = 2 * np.einsum("tui,tij,tvj->tuv", G, Sg, G)
+    Hs = Hs + (Kg[:, :, None, :, None] * np.eye(3)[None, None, :, None, :]).reshape(T, 9, 9)
+
+    # bend
+    r, N, nN, n, beta = bend_terms(model, X)
+    W = model.W
+    wx, wy, wq = W[:, 0], W[:, 1], W[:, 2:]
+    Mb = np.einsum("tcd,td->tc", tg.M, beta)
+    Eb = float(np.einsum("tc,tc->", beta, Mb))
+    P = (np.eye(3) - n[:, :, None] * n[:, None, :]) / nN[:, None, None]
+    dN = wx[:, :, None, None] * (-_skew(r[:, 1]))[:, None] + wy[:, :, None, None] * _skew(r[:, 0])[:, None]
+    dn = np.einsum("tij,tkjl->tkil", P, dN)  # (T, 6, 3 n-comp, 3 x-comp)
+    q = r[:, 2:]
+    Jb = wq[:, :, :, None] * n[:, None, None, :] + np.einsum("tkil,tci->tckl", dn, q)
+    Jb = Jb.reshape(T, 3, 18)
+    gb = 2 * np.einsum("tc,tck->tk", Mb, Jb).reshape(T, 6, 3)
+    Hb = 2 * np.matmul(Jb.transpose(0, 2, 1), np.matmul(tg.M, Jb))
+    if exact:
+        mt = 2 * Mb
+        Q = np.einsum("tc,tcj->tj", mt, q)
+        om = np.einsum("tc,tck->tk", mt, wq)
+        Qn = np.einsum("tj,tj->t", Q, n)
+        I3 = np.eye(3)
+        Hf = (-Q[:, :, None] * n[:, None, :] - n[:, :, None] * Q[:, None, :] - Qn[:, None, None] * I3
+              + 3 * Qn[:, None, None] * n[:, :, None] * n[:, None, :]) / nN[:, None, None] ** 2
+        g = np.einsum("tij,tj->ti", P, Q)
+        C = -_skew(g)
+        # blocks (k, l): om_k dn_l + om_l dn_k^T + dN_k^T Hf dN_l + (wx_k wy_l - wx_l wy_k) C
+        A1 = (om[:, :, None, None, None] * dn.transpose(0, 2, 1, 3)[:, None]).reshape(T, 18, 18)
+        dNk = dN.transpose(0, 1, 3, 2).reshape(T, 18, 3)
+        blk = A1 + A1.transpose(0, 2, 1) + np.matmul(dNk, np.matmul(Hf, dNk.transpose(0, 2, 1)))
+        cw = wx[:, :, None] * wy[:, None, :] - wx[:, None, :] * wy[:, :, None]
+        blk += (cw[:, :, None, :, None] * C[:, None, :, None, :]).reshape(T, 18, 18)
+        Hb = Hb + blk
+
+    grad = np.zeros((model.n_nodes, 3))
+    np.add.at(grad, model.tri.ravel(), gs.reshape(-1, 3))
+    np.add.at(grad, model.patch.ravel(), gb.reshape(-1, 3))
+    return Es + Eb, grad, Hs, Hb

@@ -1,0 +1,252 @@
+"""Deterministic triangulation of a shapely domain, graded towards interfaces and free edges.
+
+Method (own, DistMesh-like): a size field h(p) = min(h, h_i + g d_interface, h_e + g d_edge);
+fixed nodes on the boundary rings and on the interface polylines at the local spacing h(p);
+interior nodes from a hexagonal lattice at the finest spacing, thinned with a *seeded* generator
+to density ~ 1/h(p)^2, then relaxed by a fixed number of spring iterations over Delaunay
+triangulations (scipy.spatial.Delaunay). Interior nodes never cross the boundary (moves that leave
+the domain are undone), and triangles whose centroid or edge midpoints lie outside are dropped,
+so concave corners are handled. Interface nodes are fixed, so the interfaces end up as mesh edges
+(checked: `Mesh.interface_edges_conform`). Same input -> same mesh, bit for bit.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fabkit.errors import SpecError
+
+
+@dataclass
+class Mesh:
+    """Reference (flat) triangulation, mm.
+
+    points     -- (N, 2) reference node positions
+    triangles  -- (T, 3) node indices, counter-clockwise
+    interfaces -- per interface polyline, the ordered node indices lying on it
+    boundary   -- boolean (N,) mask of nodes on the domain boundary
+    """
+
+    points: np.ndarray
+    triangles: np.ndarray
+    interfaces: list = field(default_factory=list)
+    boundary: np.ndarray | None = None
+
+    @property
+    def areas(self) -> np.ndarray:
+        p = self.points[self.triangles]
+        e1, e2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+        return 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+
+    def edges(self) -> np.ndarray:
+        e = np.sort(self.triangles[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+        return np.unique(e, axis=0)
+
+    def interface_edges_conform(self) -> float:
+        """Fraction of consecutive interface node pairs that are mesh edges (1.0 = conforming)."""
+        ed = {tuple(e) for e in self.edges().tolist()}
+        pairs = [tuple(sorted(p)) for idx in self.interfaces for p in zip(idx[:-1], idx[1:])]
+        return 1.0 if not pairs else sum(p in ed for p in pairs) / len(pairs)
+
+
+# ---------------------------------------------------------------------------------------------
+def _seg_dist(pts: np.ndarray, segs: np.ndarray, chunk: int = 4096) -> np.ndarray:
+    """Distance from each point (n, 2) to the nearest of segments (m, 2, 2); vectorised in chunks."""
+    if len(segs) == 0:
+        return np.full(len(pts), np.inf)
+    a, b = segs[:, 0], segs[:, 1]
+    ab = b - a
+    ll = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    out = np.empty(len(pts))
+    for s in range(0, len(pts), chunk):
+        p = pts[s:s + chunk, None, :]
+        t = np.clip(np.einsum("nmj,mj->nm", p - a, ab) / ll, 0.0, 1.0)
+        d = p - (a + t[..., None] * ab)
+        out[s:s + chunk] = np.sqrt(np.min(np.einsum("nmj,nmj->nm", d, d), axis=1))
+    return out
+
+
+def _rings(domain) -> list[np.ndarray]:
+    polys = list(domain.geoms) if domain.geom_type == "MultiPolygon" else [domain]
+    out = []
+    for p in polys:
+        for ring in [p.exterior, *p.interiors]:
+            c = np.asarray(ring.coords, float)[:-1]
+            out.append(c)
+    return out
+
+
+def _segments(polylines, closed: bool) -> np.ndarray:
+    segs = []
+    for c in polylines:
+        c = np.asarray(c, float)
+        nxt = np.roll(c, -1, axis=0) if closed else c[1:]
+        cur = c if closed else c[:-1]
+        segs.append(np.stack([cur, nxt], axis=1))
+    return np.concatenate(segs) if segs else np.zeros((0, 2, 2))
+
+
+def _sample_polyline(c: np.ndarray, hfun, closed: bool, corner_deg: float = 20.0) -> np.ndarray:
+    """Points along a polyline at local spacing hfun, keeping sharp corners (turn > corner_deg)."""
+    c = np.asarray(c, float)
+    if closed:
+        c = np.vstack([c, c[:1]])
+    d = np.diff(c, axis=0)
+    seg = np.hypot(d[:, 0], d[:, 1])
+    keep = seg > 1e-12
+    c = np.vstack([c[:1], c[1:][keep]])
+    d = np.diff(c, axis=0)
+    # corners split the polyline into smooth pieces sampled separately
+    ang = np.arctan2(d[:, 1], d[:, 0])
+    turn = np.abs((np.diff(ang, append=ang[:1] if closed else ang[-1:]) + np.pi) % (2 * np.pi) - np.pi)
+    corner = np.zeros(len(c), bool)
+    corner[0] = corner[-1] = True
+    corner[1:-1] = turn[:-1] > np.radians(corner_deg)
+    if closed:
+        corner[0] = corner[-1] = turn[-1] > np.radians(corner_deg)
+        if not corner.any():
+            corner[0] = corner[-1] = True
+        else:  # start the closed loop at a corner
+            k = int(np.argmax(corner[:-1]))
+            c = np.vstack([c[k:-1], c[:k + 1]])
+            corner = np.concatenate([corner[k:-1], corner[:k + 1]])
+    out = []
+    idx = np.flatnonzero(corner)
+    for i0, i1 in zip(idx[:-1], idx[1:]):
+        piece = c[i0:i1 + 1]
+        s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(piece, axis=0).T))])
+        # march: spacing from the size field, then evenly rescaled to end on the corner
+        fine = np.linspace(0, s[-1], max(int(s[-1] / (0.05 * hfun(piece).min() + 1e-300)) + 2, 3))
+        fp = np.column_stack([np.interp(fine, s, piece[:, 0]), np.interp(fine, s, piece[:, 1])])
+        dens = np.concatenate([[0.0], np.cumsum(np.diff(fine) / hfun(0.5 * (fp[1:] + fp[:-1])))])
+        n = max(int(np.round(dens[-1])), 1)
+        si = np.interp(np.linspace(0, dens[-1], n + 1), dens, fine)
+        out.append(np.column_stack([np.interp(si, s, piece[:, 0]), np.interp(si, s, piece[:, 1])])[:-1])
+    pts = np.concatenate(out)
+    if not closed:
+        pts = np.vstack([pts, c[-1:]])
+    return pts
+
+
+def triangulate(domain, size: float, interfaces=(), interface_size: float = 0.5, edge_size: float = 1.0,
+                grading: float = 0.3, iterations: int = 30) -> Mesh:
+    """Triangulate `domain` (shapely Polygon/MultiPolygon) with target edge length `size` (mm),
+    `interface_size` * size on the interfaces and `edge_size` * size on the boundary, growing by
+    `grading` per unit distance. Deterministic."""
+    import shapely
+    from scipy.spatial import Delaunay
+
+    if not size > 0 or not np.isfinite(size):
+        raise SpecError("simulate.mesh_size", f"got {size!r}; allowed > 0")
+    if domain is None or domain.is_empty or domain.area <= 0:
+        raise SpecError("fold.lce", "the director domain is empty")
+    minx, miny, maxx, maxy = domain.bounds
+    if (domain.area / size ** 2) > 2.0e6:
+        raise SpecError("simulate.mesh_size", f"got {size!r}; too fine for a domain of {domain.area:.4g} mm^2")
+    rings = _rings(domain)
+    iface = [np.asarray(c, float) for c in interfaces if len(c) >= 2]
+    bsegs, isegs = _segments(rings, True), _segments(iface, False)
+    h_i, h_e = size * interface_size, size * edge_size
+
+    def hfun(p):
+        p = np.atleast_2d(p)
+        h = np.full(len(p), size)
+        if len(isegs):
+            h = np.minimum(h, h_i + grading * _seg_dist(p, isegs))
+        h = np.minimum(h, h_e + grading * _seg_dist(p, bsegs))
+        return h
+
+    # fixed nodes: interfaces first (they win merges), then boundary rings
+    ipts = [_sample_polyline(c, hfun, closed=False) for c in iface]
+    bpts = [_sample_polyline(c, hfun, closed=True) for c in rings]
+    fixed = np.concatenate(ipts + bpts) if ipts or bpts else np.zeros((0, 2))
+    keep = np.ones(len(fixed), bool)
+    hf = hfun(fixed)
+    for i in range(len(fixed)):  # drop near-duplicates (interface ends on the boundary)
+        if keep[i]:
+            d = np.hypot(*(fixed[i + 1:] - fixed[i]).T)
+            keep[i + 1:] &= ~(d < 0.4 * np.minimum(hf[i], hf[i + 1:]))
+    fixed = fixed[keep]
+    nfix = len(fixed)
+
+    # interior candidates: hex lattice at the finest spacing, thinned to the size field
+    h0 = min(h_i if len(isegs) else size, h_e, size)
+    ys = np.arange(miny + 0.5 * h0, maxy, h0 * np.sqrt(3) / 2)
+    xs = np.arange(minx + 0.25 * h0, maxx, h0)
+    gx, gy = np.meshgrid(xs, ys)
+    gx = gx + 0.5 * h0 * (np.arange(len(ys))[:, None] % 2)
+    cand = np.column_stack([gx.ravel(), gy.ravel()])
+    cand = cand[shapely.contains_xy(domain, cand[:, 0], cand[:, 1])]
+    hc = hfun(cand)
+    rng = np.random.default_rng(12345)
+    cand = cand[rng.random(len(cand)) < (h0 / hc) ** 2]
+    hc = hfun(cand)
+    dist_b = np.minimum(_seg_dist(cand, bsegs), _seg_dist(cand, isegs))
+    cand = cand[dist_b > 0.6 * hc]
+    pts = np.vstack([fixed, cand])
+
+    def keep_tris(p, tri):
+        c = p[tri].mean(axis=1)
+        ok = shapely.contains_xy(domain, c[:, 0], c[:, 1])
+        for a, b in ((0, 1), (1, 2), (2, 0)):
+            m = 0.5 * (p[tri[:, a]] + p[tri[:, b]])
+            ok &= shapely.intersects_xy(domain, m[:, 0], m[:, 1])
+        e1, e2 = p[tri[:, 1]] - p[tri[:, 0]], p[tri[:, 2]] - p[tri[:, 0]]
+        ar = 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+        return tri[ok & (np.abs(ar) > 1e-12 * size ** 2)]
+
+    for it in range(iterations):  # spring relaxation of interior nodes (DistMesh forces)
+        if len(pts) == nfix:
+            break
+        tri = keep_tris(pts, Delaunay(pts).simplices)
+        e = np.unique(np.sort(tri[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1), axis=0)
+        vec = pts[e[:, 1]] - pts[e[:, 0]]
+        L = np.hypot(vec[:, 0], vec[:, 1])
+        hm = hfun(0.5 * (pts[e[:, 0]] + pts[e[:, 1]]))
+        L0 = hm * 1.2 * np.sqrt(np.sum(L ** 2) / np.sum(hm ** 2))
+        f = np.maximum(L0 - L, 0.0) / np.maximum(L, 1e-300)
+        fv = f[:, None] * vec
+        force = np.zeros_like(pts)
+        np.add.at(force, e[:, 1], fv)
+        np.add.at(force, e[:, 0], -fv)
+        new = pts + 0.2 * force
+        new[:nfix] = pts[:nfix]
+        mv = new[nfix:]
+        hn = hfun(mv)
+        ok = shapely.contains_xy(domain, mv[:, 0], mv[:, 1])
+        ok &= np.minimum(_seg_dist(mv, bsegs), _seg_dist(mv, isegs)) > 0.35 * hn
+        mv[~ok] = pts[nfix:][~ok]
+        pts = new
+    tri = keep_tris(pts, Delaunay(pts).simplices)
+    # drop unused nodes, orient counter-clockwise
+    used = np.zeros(len(pts), bool)
+    used[tri.ravel()] = True
+    remap = np.cumsum(used) - 1
+    pts, tri = pts[used], remap[tri]
+    p = pts[tri]
+    cw = ((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
+          - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])) < 0
+    tri[cw] = tri[cw][:, [0, 2, 1]]
+    # interface node chains, in order along each polyline
+    ichains = []
+    for c in iface:
+        segs = _segments([c], False)
+        d = _seg_dist(pts, segs)
+        idx = np.flatnonzero(d < 1e-9 * max(size, 1.0))
+        s = _arclength_param(pts[idx], c)
+        ichains.append(idx[np.argsort(s, kind="stable")])
+    bnd = _seg_dist(pts, bsegs) < 1e-9 * max(size, 1.0)
+    return Mesh(pts, tri.astype(np.int64), ichains, bnd)
+
+
+def _arclength_param(q: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Arc-length position of points q (lying on polyline c) along c."""
+    a, b = c[:-1], c[1:]
+    ab = b - a
+    ll = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    t = np.clip(np.einsum("nmj,mj->nm", q[:, None] - a, ab) / ll, 0, 1)
+    d = np.linalg.norm(q[:, None] - (a + t[..., None] * ab), axis=2)
+    k = np.argmin(d, axis=1)
+    s0 = np.concatenate([[0.0], np.cumsum(np.sqrt(ll))])
+    return s0[k] + t[np.arange(len(q)), k] * np.sqrt(ll[k])

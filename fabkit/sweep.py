@@ -3,7 +3,7 @@
 The grid is the cartesian product of the --vary axes (the first axis varies slowest). Every point is the
 recipe with the point's values set (like --set), named <recipe>-p0000, ... Outputs (in --out, default
 outputs/<recipe>_sweep/): sweep.csv (one row per point: the inputs, then every numeric/string figure of
-summary.json flattened as dotted keys, e.g. equilibrium.kappa, equilibrium.alpha.0; timing keys are left
+summary.json flattened as dotted keys in sorted order, e.g. equilibrium.kappa, equilibrium.alpha.0; timing keys are left
 out so the file is byte-identical between runs and executors), sweep.png (the --y figure against the first
 axis; log axes and the fitted power-law exponent for a 1-D sweep of positive values) and sweep.json.
 
@@ -240,11 +240,7 @@ def sweep(recipe_path, axes, out_dir=None, overrides=(), only=None, executor="lo
     table = [rows[i] for i in range(len(points))]
 
     inputs = [a[0] for a in axes]
-    columns = list(inputs)
-    for row in table:
-        for k in row:
-            if k not in columns:
-                columns.append(k)
+    columns = list(inputs) + sorted({k for row in table for k in row} - set(inputs))  # order-free: cached or not
     records = [[points[i][k] for k in inputs] + [table[i].get(k, "") for k in columns[len(inputs):]]
                for i in range(len(points))]
     numeric = [c for c in columns[len(inputs):] if all(isinstance(r.get(c), (int, float)) for r in table)]

@@ -1,0 +1,180 @@
+"""Toolpath benchmark: quality and speed of the director-following slicer on the S+ strip
+(30 x 10 mm, two 5 mm arc strips, 0.20 mm lines), measured by this file's own rasteriser (exact
+point-to-segment distances on an offset grid, not the slicer's bookkeeping nor path_quality).
+
+    python benchmarks/bench_toolpath.py [--quick]
+
+Prints: the figures against the targets and Vector Slicer, the whole S+ recipe time
+(director + toolpath, 4 layers), a determinism check, the other patterns, and a
+runtime-against-error table over the slicer's resolution settings (step, grid, tolerance).
+"""
+from __future__ import annotations
+
+import math
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+
+from toolpath_fields import cross, strip  # noqa: E402
+
+from fabkit.lce import slicer  # noqa: E402
+
+D = 0.2
+VS = {"coverage": 0.969, "overlap": 0.094, "mean_err": 5.0, "band_err": 10.0}
+TARGET = {"coverage": 0.99, "overlap": 0.03, "mean_err": 1.5, "band_err": 1.5, "over10": 0.01, "s_layer": 2.0, "recipe": 4.0}
+
+
+def raster_bands(domain, paths, d, cell):
+    """(covered fraction, fraction covered by >= 2 distinct paths) of the shape: every path split
+    into pieces no longer than d/2, each piece marks the cells (centres offset by cell/3 from the
+    bounding box) within d/2 of the segment, exactly."""
+    import shapely
+
+    r = 0.5 * d
+    x0, y0, x1, y1 = domain.bounds
+    x0 -= cell / 3
+    y0 -= cell / 3
+    nx, ny = int((x1 - x0) / cell) + 2, int((y1 - y0) / cell) + 2
+    A, B, pid = [], [], []
+    for k, p in enumerate(paths):
+        p = np.asarray(p, float)
+        seg = np.diff(p, axis=0)
+        n = np.maximum(1, np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / (0.5 * d)).astype(int))
+        for j in range(len(seg)):          # split long segments evenly
+            t = np.linspace(0, 1, n[j] + 1)
+            pts = p[j] + t[:, None] * seg[j]
+            A.append(pts[:-1])
+            B.append(pts[1:])
+            pid.append(np.full(n[j], k))
+    A, B, pid = np.vstack(A), np.vstack(B), np.concatenate(pid)
+    w = int(math.ceil((0.5 * d + 2 * r) / cell)) + 2
+    lo_i = np.floor((np.minimum(A[:, 1], B[:, 1]) - r - y0) / cell).astype(int)
+    lo_j = np.floor((np.minimum(A[:, 0], B[:, 0]) - r - x0) / cell).astype(int)
+    oi, oj = np.mgrid[0:w, 0:w]
+    keys = []
+    for c in range(0, len(A), 4000):       # chunks keep memory small
+        s = slice(c, c + 4000)
+        ii = lo_i[s, None] + oi.ravel()[None, :]
+        jj = lo_j[s, None] + oj.ravel()[None, :]
+        px, py = x0 + jj * cell, y0 + ii * cell
+        a, b = A[s], B[s]
+        ab = b - a
+        L2 = np.maximum(np.sum(ab * ab, axis=1), 1e-300)[:, None]
+        t = np.clip(((px - a[:, :1]) * ab[:, :1] + (py - a[:, 1:]) * ab[:, 1:]) / L2, 0, 1)
+        dist = np.hypot(px - a[:, :1] - t * ab[:, :1], py - a[:, 1:] - t * ab[:, 1:])
+        ok = (dist <= r) & (ii >= 0) & (ii < ny) & (jj >= 0) & (jj < nx)
+        keys.append(((ii * nx + jj).astype(np.int64) * len(paths) + pid[s, None])[ok])
+    keys = np.unique(np.concatenate(keys))
+    cells = keys // len(paths)
+    cnt = np.bincount(cells, minlength=nx * ny)
+    X, Y = np.meshgrid(x0 + np.arange(nx) * cell, y0 + np.arange(ny) * cell)
+    inside = shapely.contains_xy(domain, X.ravel(), Y.ravel())
+    n_in = inside.sum()
+    return float(np.sum(inside & (cnt >= 1)) / n_in), float(np.sum(inside & (cnt >= 2)) / n_in)
+
+
+def angle_figures(fld, paths, band=None):
+    """Length-weighted mean |angle error| (deg) by 3-point Gauss-Legendre on every segment,
+    the same inside `band(x, y)` (mask function), and the length fraction > 10 deg."""
+    g = np.array([-math.sqrt(0.6), 0.0, math.sqrt(0.6)]) * 0.5 + 0.5
+    wg = np.array([5, 8, 5]) / 18.0
+    tot = err = over = btot = berr = 0.0
+    for p in paths:
+        p = np.asarray(p, float)
+        seg = np.diff(p, axis=0)
+        L = np.hypot(seg[:, 0], seg[:, 1])
+        th = np.arctan2(seg[:, 1], seg[:, 0])
+        for gi, wi in zip(g, wg):
+            q = p[:-1] + gi * seg
+            e = np.mod(th - fld.angle(q[:, 0], q[:, 1]), np.pi)
+            e = np.degrees(np.minimum(e, np.pi - e))
+            tot += np.sum(wi * L)
+            err += np.sum(wi * L * e)
+            over += np.sum(wi * L * (e > 10))
+            if band is not None:
+                m = band(q[:, 0], q[:, 1])
+                btot += np.sum(wi * L * m)
+                berr += np.sum(wi * L * e * m)
+    return err / tot, (berr / btot if btot else float("nan")), over / tot
+
+
+def measure(fld, band=None, cell=D / 10, **kw):
+    t = time.perf_counter()
+    tp = slicer.slice_field(fld, D, layers=1, **kw)
+    sec = time.perf_counter() - t
+    paths = tp.layers[0]
+    cov, ovl = raster_bands(fld.domain, paths, D, cell)
+    me, be, o10 = angle_figures(fld, paths, band)
+    return {"s_layer": sec, "coverage": cov, "overlap": ovl, "mean_err": me, "band_err": be, "over10": o10,
+            "paths": len(paths), "length": sum(slicer.path_length(p) for p in paths), "tp": tp}
+
+
+def recipe_time():
+    from fabkit import spec
+    from fabkit.stages import director, toolpath
+    from fabkit.stages.base import StageContext
+
+    r = spec.load_recipe(ROOT / "recipes" / "lce_s_plus.yaml")
+    with tempfile.TemporaryDirectory() as tmp:
+        t = time.perf_counter()
+        dr = director.run(StageContext(r, Path(tmp), {}))
+        t1 = time.perf_counter()
+        res = toolpath.run(StageContext(r, Path(tmp), {"director": dr}))
+        t2 = time.perf_counter()
+    return t1 - t, t2 - t1, res.summary["toolpath"]
+
+
+def row(name, m):
+    return (f"{name:<22} {m['s_layer']:7.2f} {100 * m['coverage']:8.2f} {100 * m['overlap']:8.2f} "
+            f"{m['mean_err']:8.2f} {m['band_err']:8.2f} {100 * m['over10']:7.2f} {m['paths']:6d}")
+
+
+HEAD = f"{'case':<22} {'s/layer':>7} {'cover%':>8} {'overlap%':>8} {'err deg':>8} {'band deg':>8} {'>10% ':>7} {'paths':>6}"
+
+
+def main(quick=False):
+    fld = strip("S+")
+    band = lambda x, y: np.abs(y) >= 4.0  # the 1 mm bands next to the free edges y = +-5
+    print("S+ strip 30 x 10 mm, 0.20 mm lines (own rasteriser: cell d/10, exact segment distances)")
+    print(HEAD)
+    base = measure(fld, band)
+    print(row("fabkit (defaults)", base))
+    print(f"{'Vector Slicer (anchor)':<22} {'180-600':>7} {100 * VS['coverage']:8.2f} {100 * VS['overlap']:8.2f} "
+          f"{VS['mean_err']:8.2f} {VS['band_err']:8.2f} {'':>7} {183:6d}")
+    print(f"{'target':<22} {'<=2':>7} {'>=99':>8} {'<=3':>8} {'<=1.5':>8} {'<=1.5':>8} {'<=1':>7}")
+    again = slicer.slice_field(fld, D, layers=1)
+    same = len(again.layers[0]) == len(base["tp"].layers[0]) and all(
+        np.array_equal(a, b) for a, b in zip(again.layers[0], base["tp"].layers[0]))
+    print(f"deterministic (two runs identical): {same}")
+    beats = (base["coverage"] > VS["coverage"] and base["overlap"] < VS["overlap"]
+             and base["mean_err"] < VS["mean_err"] and base["band_err"] < VS["band_err"])
+    print(f"beats Vector Slicer on every figure at once: {beats}")
+    td, tt, s = recipe_time()
+    print(f"whole S+ recipe, 4 layers: director {td:.2f} s + toolpath {tt:.2f} s = {td + tt:.2f} s "
+          f"(summary: coverage {100 * s['coverage']:.2f} %, overlap {100 * s['overlap']:.2f} %, "
+          f"error {s['mean_angle_error_deg']:.2f} deg, travel {s['travel_length']:.1f} mm)")
+    if not quick:
+        print("\nother patterns (defaults)")
+        print(HEAD)
+        for cls in ("S-", "A+", "A-"):
+            b = (lambda x, y: np.abs(y) >= 4.0) if cls != "A+" and cls != "A-" else (lambda x, y: y >= 4.0)
+            print(row(cls, measure(strip(cls), b)))
+        print(row("cross (gripper-like)", measure(cross(), None)))
+    print("\nruntime against error over the resolution settings (S+, one layer; others at defaults)")
+    print(HEAD)
+    grid = [("step", [0.1, 0.025]), ("grid", [0.5, 0.125]), ("tolerance", [0.0, 0.01])]
+    if quick:
+        grid = [("step", [0.1]), ("grid", [0.5])]
+    for key, vals in grid:
+        for v in vals:
+            print(row(f"{key}={v:g}", measure(fld, band, **{key: v})))
+
+
+if __name__ == "__main__":
+    main("--quick" in sys.argv)

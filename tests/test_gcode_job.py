@@ -196,3 +196,17 @@ def test_layouts_are_pure_and_prime_chunks_bounded():
     assert J.prime_chunks(0) == []
     lin = J.linear_sample(10, 1.0, 0.25, 2)
     assert len(lin[0]) == 5 and np.allclose(lin[1][0][0], lin[0][-1][-1])  # layer 1 starts where 0 ended
+
+
+def test_start_and_end_sequence_order(tmp_path):
+    job = stage.plan(_ctx(_recipe(unprime_pulses=2000), tmp_path, _raster()))
+    text = gcode_bytes(job).decode()
+    cmds = [l.split()[0] for l in text.splitlines() if l and not l.startswith(";")]
+    first_g1 = cmds.index("G1")
+    for c in ("G21", "G90", "G28", "M6", "M109", "M221", "T0", "M722"):
+        assert cmds.index(c) < first_g1, c
+    last_g1 = len(cmds) - 1 - cmds[::-1].index("G1")
+    assert cmds[last_g1 + 1:] == ["M721", "M107", "G0", "M104", "G28", "M18", "M30"]
+    rd = read_gcode(text)
+    assert [(u["E"], u["immediate"]) for u in rd.unprimes] == [(2000, True)]
+    assert rd.seg["z1"][-2] == 5.0  # risen to safe Z before homing across the bed

@@ -7,6 +7,11 @@ summary.json flattened as dotted keys in sorted order, e.g. equilibrium.kappa, e
 out so the file is byte-identical between runs and executors), sweep.png (the --y figure against the first
 axis; log axes and the fitted power-law exponent for a 1-D sweep of positive values) and sweep.json.
 
+Example (the paper's thickness law, kappa ~ t^(-1/7); the director stage runs once, the equilibrium is the
+homogeneous closed form evaluated in the run summary; prints the fitted exponent, -0.142857):
+    fabkit sweep recipes/lce_s_plus.yaml --set state.mode=equilibrium --only director \
+        --vary fold.thickness=0.05:1.0:8:log
+
 Nothing is recomputed whose inputs did not change: within a worker the runner memoises stage results by a
 content hash of the recipe parts each stage reads (a thickness sweep runs the director stage once), and
 finished points are kept in <out>/.cache/ by a hash of their whole recipe, so re-running or extending a

@@ -1,6 +1,5 @@
 """fabkit sweep: grid parsing, CSV/plot, the -1/7 exponent, caches and executors."""
 import csv
-import math
 import sys
 
 import numpy as np

@@ -111,33 +111,53 @@ def lce_kappa(kg1, kg2, w1, w2, thickness):
     return _C_LCE * np.asarray(thickness, float) ** (-1.0 / 7.0) * S ** (4.0 / 7.0) * lam ** (-2.0 / 7.0)
 
 
-def _sprung_kappa(kg1, kg2, w1, w2, hinge, thickness, material, branch):
-    """Global minimiser of the sprung-hinge energy on k >= bound: scan then zoom in phi = arccos(bound/k)."""
-    bound = float(kin.kappa_bound(kg1, kg2))
-    D = en.bending_stiffness(material, thickness)
-    l1, l2 = float(en.ell(kg1, w1)), float(en.ell(kg2, w2))
-    e0 = float(total_energy_homogeneous(bound, kg1, kg2, w1, w2, hinge, thickness, material, branch))
-    kmax = math.sqrt((2 * e0 / D + kg1**2 * l1 + kg2**2 * l2) / (l1 + l2))  # beyond: flank energy alone > e0
+def _ell1(k: float, w: float) -> float:
+    """Scalar energy.ell (math, no numpy overhead): the hot path of homogeneous()."""
+    x = k * w
+    if abs(x) < 1e-3:
+        return w * (1.0 + x * (1 / 2 + x * (1 / 3 + x * (1 / 4 + x * (1 / 5 + x / 6)))))
+    return -math.log1p(-x) / k
+
+
+def _sprung_kappa(kg1, kg2, bound, D, l1, l2, gamma, ks, sgn):
+    """Global minimiser of the sprung-hinge energy on k >= bound: scan phi = arccos(bound/k) on
+    [0, phi_max], then golden-section search in the best bracket (pure floats)."""
+    lam, c0 = l1 + l2, kg1**2 * l1 + kg2**2 * l2
+
+    def dihedral(k):
+        fa = math.acos(max(-1.0, min(1.0, kg1 / k))) - sgn * math.acos(max(-1.0, min(1.0, kg2 / k)))
+        return fa + 2 * math.pi if fa < 0 else fa
+
+    e0 = 0.5 * D * (bound * bound * lam - c0) + 0.5 * ks * (dihedral(bound) - gamma) ** 2
+    kmax = math.sqrt((2 * e0 / D + c0) / lam)  # beyond it the flank energy alone exceeds rho(bound)
     if kmax <= bound * (1 + 1e-12):
         return bound
     phimax = math.acos(bound / kmax)
-    _, gamma, ks = _hinge(hinge)
-    sgn = kin.branch_sign(kg1, kg2, branch)
-    lam, c0 = l1 + l2, kg1**2 * l1 + kg2**2 * l2
+    phi = np.linspace(0.0, phimax, 129)
+    k = bound / np.cos(phi)
+    fa = np.arccos(np.clip(kg1 / k, -1, 1)) - sgn * np.arccos(np.clip(kg2 / k, -1, 1))
+    e = 0.5 * D * (k * k * lam - c0) + 0.5 * ks * (np.where(fa < 0, fa + 2 * math.pi, fa) - gamma) ** 2
+    i = int(np.argmin(e))
+    lo, hi = float(phi[max(i - 1, 0)]), float(phi[min(i + 1, len(phi) - 1)])
 
-    def energy(phi):  # the same rho as total_energy_homogeneous, with the constants hoisted
-        k = bound / np.cos(phi)
-        phi_d = en.dihedral(np.arccos(np.clip(kg1 / k, -1, 1)), sgn * np.arccos(np.clip(kg2 / k, -1, 1)))
-        return 0.5 * D * (k * k * lam - c0) + 0.5 * ks * (phi_d - gamma) ** 2
+    def f(p):
+        kk = bound / math.cos(p)
+        return 0.5 * D * (kk * kk * lam - c0) + 0.5 * ks * (dihedral(kk) - gamma) ** 2
 
-    phi = np.linspace(0.0, phimax, 257)
-    i = int(np.argmin(energy(phi)))
-    lo, hi = phi[max(i - 1, 0)], phi[min(i + 1, len(phi) - 1)]
-    while hi - lo > 1e-11 * phimax:  # each round narrows the bracket 8x
-        p = np.linspace(lo, hi, 17)
-        j = int(np.argmin(energy(p)))
-        lo, hi = p[max(j - 1, 0)], p[min(j + 1, 16)]
-    return bound / math.cos(0.5 * (lo + hi))
+    r = (math.sqrt(5) - 1) / 2
+    a, b = lo + (1 - r) * (hi - lo), lo + r * (hi - lo)
+    fa_, fb = f(a), f(b)
+    while hi - lo > 1e-12 * phimax:
+        if fa_ <= fb:
+            hi, b, fb = b, a, fa_
+            a = lo + (1 - r) * (hi - lo)
+            fa_ = f(a)
+        else:
+            lo, a, fa_ = a, b, fb
+            b = lo + r * (hi - lo)
+            fb = f(b)
+    best = min((0.5 * (lo + hi), float(phi[i])), key=f)  # the scan point wins at an endpoint minimum
+    return bound / math.cos(best)
 
 
 def homogeneous(kg1, kg2, w1, w2, hinge, thickness, material, branch: str = "paper",
@@ -147,30 +167,40 @@ def homogeneous(kg1, kg2, w1, w2, hinge, thickness, material, branch: str = "pap
     kg_i: seam geodesic curvatures (1/mm), w_i: flank widths (mm), hinge: spec Section/dict/model name,
     thickness t (mm), material: spec Section/dict (shear_modulus, young_modulus, poisson, preset).
     """
-    kg1, kg2, w1, w2 = float(kg1), float(kg2), float(w1), float(w2)
-    model, _, _ = _hinge(hinge)
+    kg1, kg2, w1, w2, t = float(kg1), float(kg2), float(w1), float(w2), float(thickness)
+    model, gamma, ks = _hinge(hinge)
     for i, (kg, w) in enumerate(((kg1, w1), (kg2, w2))):
-        en.check_width(kg, w, f"fold.flanks.{i}")
-    bound = float(kin.kappa_bound(kg1, kg2))
+        if not w > 0 or kg * w >= 1.0:
+            en.check_width(kg, w, f"fold.flanks.{i}")  # raises with the full message
+    bound = max(abs(kg1), abs(kg2))
     if bound == 0.0:
         raise SpecError("fold.flanks", "both flanks are straight (kappa_g = 0): a straight crease, no curvature to select")
-    if not thickness > 0:
-        raise SpecError("fold.thickness", f"got {thickness!r}; allowed > 0 (mm)")
+    D = en.bending_stiffness(material, t, model)
+    l1, l2 = _ell1(kg1, w1), _ell1(kg2, w2)
+    sgn = 1.0 if kin.classify(kg1, kg2) == "origami" else -1.0
+    sgn = sgn if branch == "paper" else -sgn
     extra = {}
+    ridge = 0.0
     if model == "free":
         k, msg = bound, "free hinge: least-curved state |kappa| = max|kappa_g|"
     elif model == "lce":
-        kstar = float(lce_kappa(kg1, kg2, w1, w2, thickness))
+        S = abs(kg1 + kg2)
+        kstar = _C_LCE * t ** (-1 / 7) * S ** (4 / 7) * (l1 + l2) ** (-2 / 7)
         k = max(kstar, bound)
         extra["kappa_unconstrained"] = kstar
+        ridge = _mu(material) * t**2.5 * k**-1.5 * S**2 / (4.0 * math.sqrt(6.0))
         msg = "LCE ridge: closed form" + (" clipped to the kinematic bound" if kstar < bound else "")
     else:
-        k = _sprung_kappa(kg1, kg2, w1, w2, hinge, thickness, material, branch)
-        msg = "sprung hinge: global minimum by scan and refinement"
-    a1, a2 = kin.alphas(kg1, kg2, k, branch)
-    rho = float(total_energy_homogeneous(k, kg1, kg2, w1, w2, hinge, thickness, material, branch))
+        k = _sprung_kappa(kg1, kg2, bound, D, l1, l2, float(gamma), float(ks), sgn)
+        msg = "sprung hinge: global minimum by scan and golden-section refinement"
+    a1 = math.acos(max(-1.0, min(1.0, kg1 / k)))
+    a2 = sgn * math.acos(max(-1.0, min(1.0, kg2 / k)))
+    if model == "sprung":
+        fa = a1 - a2
+        ridge = 0.5 * float(ks) * ((fa + 2 * math.pi if fa < 0 else fa) - float(gamma)) ** 2
+    rho = 0.5 * D * ((k * k - kg1 * kg1) * l1 + (k * k - kg2 * kg2) * l2) + ridge
     at_bound = bool(k <= bound * (1 + 1e-12))
-    return EquilibriumResult(True, msg, None, float(k), 0.0, (float(a1), float(a2)), rho, model,
+    return EquilibriumResult(True, msg, None, float(k), 0.0, (a1, a2), rho, model,
                              energy=rho * float(length) if length else 0.0, kappa_bound=bound, at_bound=at_bound,
                              extra=extra)
 

@@ -68,7 +68,7 @@ class RidgeResult:
     success: bool
     message: str
     nodes: int
-    iterations: int
+    iterations: int  # FEM: Newton iterations summed over the mesh levels; ODE: solve_bvp; analytic: 0
     stretch: float
     bend_meridian: float
     bend_hoop: float

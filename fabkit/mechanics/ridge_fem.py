@@ -266,7 +266,7 @@ def solve(p: rg.Problem, nodes: int, tol=None) -> rg.RidgeResult:
         s = rg.mesh(p, n)
         model = Model(p, s)
         u0 = initial_guess(p, s) if u is None else interpolate(s_prev, u, s)
-        u, E, it, ok, msg, dec = newton(model, u0, tol)
+        u, E, it, ok, msg, _ = newton(model, u0, tol)
         its += it
         hist.append((n, s, u, E, it))
         s_prev = s

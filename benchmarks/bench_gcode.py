@@ -1,6 +1,6 @@
 """G-code benchmarks: writer lines/s (target >= 200 000) and a 4-layer S+ strip job wall time
-(director + toolpath + gcode, target <= 5 s; a synthetic 4-layer 30 x 10 mm raster of 0.2 mm
-lines when the toolpath stage is not there yet).
+(director + toolpath + gcode, target <= 5 s; with --quick, or without the toolpath stage, the gcode
+stage alone on a synthetic 4-layer 30 x 10 mm raster of 0.2 mm lines sampled every 0.05 mm).
 
     python benchmarks/bench_gcode.py [--quick]
 """
@@ -42,7 +42,7 @@ def bench_writer(quick):
     from fabkit.io.gcode_reader import read_gcode
     from fabkit.lce import job as J
 
-    prm = J.Params(copies=(2, 2) if quick else (4, 4), origin=(20.0, 20.0))
+    prm = J.Params(copies=(1, 1) if quick else (4, 4), origin=(20.0, 20.0))
     layers = _raster(30.0, 10.0, 0.2, 0.05, 4)
     samples, groups = J.grid_layout(layers, 4, prm, "bench")
     t_plan, job = _best(lambda: J.plan_job(samples, groups, prm, "bench"), 1)
@@ -50,9 +50,10 @@ def bench_writer(quick):
     lines = data.count(b"\n")
     rows = [("writer (gcode_bytes)", lines, t_write, lines / t_write, ">= 200000")]
     rows.append(("planner (plan_job)", job.n_moves, t_plan, job.n_moves / t_plan, "-"))
-    if quick:
-        t_read, _ = _best(lambda: read_gcode(data.decode()), 1)
-        rows.append(("reader (read_gcode)", lines, t_read, lines / t_read, "-"))
+    small = data if quick else gcode_bytes(J.plan_job(*J.grid_layout(layers, 4, J.Params(), "bench"), J.Params(), "bench"))
+    t_read, _ = _best(lambda: read_gcode(small.decode()), 1)
+    n_small = small.count(b"\n")
+    rows.append(("reader (read_gcode)", n_small, t_read, n_small / t_read, "-"))
     return rows, len(data)
 
 
@@ -60,7 +61,8 @@ def bench_strip(quick):
     """Wall time of the 4-layer S+ strip job."""
     from fabkit import runner, spec
 
-    have = importlib.util.find_spec("fabkit.stages.toolpath") is not None and (ROOT / "recipes" / "lce_s_plus.yaml").exists()
+    have = (not quick and importlib.util.find_spec("fabkit.stages.toolpath") is not None
+            and (ROOT / "recipes" / "lce_s_plus.yaml").exists())
     with tempfile.TemporaryDirectory() as d:
         if have:
             r = spec.load_recipe(ROOT / "recipes" / "lce_s_plus.yaml", ["stages=[director, toolpath, gcode]",
@@ -83,7 +85,7 @@ def bench_strip(quick):
         t = time.perf_counter()
         res = gcode.run(StageContext(r, Path(d), {"toolpath": StageResult(data=TP())}))
         wall = time.perf_counter() - t
-        label = "synthetic 4-layer 30x10 mm raster, gcode stage only (no toolpath stage yet)"
+        label = "synthetic 4-layer 30x10 mm raster of 0.2 mm lines, gcode stage only" + (" (--quick)" if quick else " (no toolpath stage)")
         return [(label, res.summary["gcode"]["reader"]["lines"], wall, {"gcode": wall})]
 
 

@@ -138,7 +138,8 @@ def read_gcode(source) -> GcodeRead:
         text = str(source)
     r = GcodeRead()
     r.tabs = text.count("\t")
-    cols = {k: [] for k in ("x0", "y0", "z0", "x1", "y1", "z1", "kind", "feed", "W", "Z", "S", "P", "uv", "obj", "line")}
+    names = ("x0", "y0", "z0", "x1", "y1", "z1", "kind", "feed", "W", "Z", "S", "P", "uv", "obj", "line")
+    rows = []
     pos = [math.nan, math.nan, math.nan]
     feed1 = 0.0
     head = 11
@@ -192,17 +193,15 @@ def read_gcode(source) -> GcodeRead:
                     p["fired"] = ln
                 unarmed = []
             prev_ext = ext
-            fl = flow.get(head, (0.0, 0.0, 0.0, 0.0))
-            for k, v in zip(cols, (*pos, *new, kind, f, *fl, uv.get(head, 0.0), obj if ext else -1, ln)):
-                cols[k].append(v)
+            rows.append((*pos, *new, kind, f, *flow.get(head, (0.0, 0.0, 0.0, 0.0)), uv.get(head, 0.0),
+                         obj if ext else -1, ln))
             pos = new
         elif cmd in ("G28",):
             new = list(pos)
             axes = [a for a in "XYZ" if a in w] or ["X", "Y", "Z"]
             for a in axes:
                 new["XYZ".index(a)] = 0.0
-            for k, v in zip(cols, (*pos, *new, HOME, 0.0, 0.0, 0.0, 0.0, 0.0, uv.get(head, 0.0), -1, ln)):
-                cols[k].append(v)
+            rows.append((*pos, *new, HOME, 0.0, 0.0, 0.0, 0.0, 0.0, uv.get(head, 0.0), -1, ln))
             pos = new
             prev_ext = False
         elif cmd == "G21":
@@ -242,7 +241,8 @@ def read_gcode(source) -> GcodeRead:
             r.temperatures.append((ln, cmd, h, temps[h]))
         elif cmd == "M30":
             r.ended = True
-    r.seg = {k: np.array(v, dtype=float if k not in ("kind", "obj", "line") else np.int64) for k, v in cols.items()}
+    a = np.array(rows, dtype=float).reshape(-1, len(names))
+    r.seg = {k: (a[:, i].astype(np.int64) if k in ("kind", "obj", "line") else a[:, i]) for i, k in enumerate(names)}
     r.final_uv = dict(uv)
     r.final_temperature = dict(temps)
     return r

@@ -228,12 +228,13 @@ def distance_across(angle_y, y0: float, y1: float, lam_par: float, lam_perp: flo
     dy = np.diff(ys)
     E, F, G = metric(angle_y(0.5 * (ys[1:] + ys[:-1])), lam_par, lam_perp)
     scale = abs(y1 - y0)
+    pre = np.sqrt(np.abs(dy) / scale)  # dx_j = q_j * pre_j * scale: a well-conditioned Hessian in q
 
-    def length(dx):
-        dx = dx * scale
+    def length(q):
+        dx = q * pre * scale
         seg = np.sqrt(E * dx * dx + 2 * F * dx * dy + G * dy * dy)
-        return float(seg.sum()) / scale, (E * dx + F * dy) / seg
+        return float(seg.sum()) / scale, (E * dx + F * dy) / seg * pre
 
     res = minimize(length, np.zeros(n), jac=True, method="L-BFGS-B",
-                   options={"gtol": 1e-14, "ftol": 1e-16, "maxiter": 10000})
+                   options={"gtol": 1e-13, "ftol": 1e-16, "maxiter": 10000})
     return float(res.fun) * scale

@@ -10,5 +10,5 @@ fold:
   hinge: {model: free}
   thickness: 0.25
 material: {preset: paper}
-state: {kappa: 0.05}
+state: {mode: equilibrium}   # free hinge: flank bending only; the fold line comes out with torsion
 stages: [shape]

@@ -66,6 +66,7 @@ def predict(spec, fold, state) -> ShapePrediction:
         "kappa_g_error": max(float(np.max(np.abs(measure.seam_geodesic_curvature(surf.curve.r, f.xyz[:, 1], l) - f.kappa_g[1:-1])))
                              for f in surf.flanks),
         "max_abs_torsion": float(np.max(np.abs(surf.curve.tau))),
+        "rulings_clamped_fraction": [f.clamped_fraction for f in surf.flanks],
         "beta_range": [float(min(f.beta.min() for f in surf.flanks)), float(max(f.beta.max() for f in surf.flanks))],
     }
     return ShapePrediction(fold, state, surf, family, figs)

@@ -29,6 +29,7 @@ class FlankSurface:
     flat: np.ndarray  # (n, m, 2) points of the flat piece
     xyz: np.ndarray  # (n, m, 3) points of the folded flank
     seam_flat: PlaneCurve
+    clamped_fraction: float = 0.0  # share of seam points whose ruling angle hit the reach limit
 
 
 @dataclass(frozen=True)
@@ -79,17 +80,29 @@ def _as_callable(x, L):
     return lambda s, v=float(x): np.full(np.shape(s), v)
 
 
+def ruling_reach_limit(kappa_g: np.ndarray, width: float, margin: float = np.radians(5.0)) -> np.ndarray:
+    """Smallest ruling angle whose line, from a locally circular seam of curvature kappa_g, still reaches the
+    free edge at distance `width` (a shallower chord leaves through the seam again): sin^2(beta) >=
+    2 kg w - (kg w)^2, plus a margin so the end point stays well conditioned."""
+    need = np.clip(2 * kappa_g * width - (kappa_g * width) ** 2, 0.0, 1.0)
+    return np.minimum(np.arcsin(np.sqrt(need)) + margin, np.pi / 2)
+
+
 def _ruling_length(seam: PlaneCurve, kg_fn, width: float, beta: np.ndarray) -> np.ndarray:
     """Length V0 of the ruling from the seam at angle beta to the free edge c(s) + w N_in(s).
 
-    Newton on (s, v) with the seam evaluated by cubic Hermite interpolation (tangent known exactly).
-    For beta = pi/2 the answer is w exactly.
+    Start from the osculating-circle answer v = (2w - kg w^2) / (sin b + sqrt(sin^2 b - 2 kg w + kg^2 w^2))
+    (exact for constant kappa_g, no 0/0 as kg -> 0), then Newton on (s, v) with the seam evaluated by cubic
+    Hermite interpolation (its tangent is known exactly). For beta = pi/2 the answer is w exactly.
     """
     if np.allclose(beta, np.pi / 2, atol=1e-14, rtol=0):
         return np.full(beta.shape, width)
     l, c, T, N = seam.l, seam.xy, seam.tangent, seam.normal_in
     u = np.cos(beta)[:, None] * T + np.sin(beta)[:, None] * N
     L = l[-1]
+    kg0 = np.asarray(kg_fn(l), float)
+    sb = np.sin(beta)
+    v = (2 * width - kg0 * width**2) / (sb + np.sqrt(np.maximum(sb**2 - 2 * kg0 * width + (kg0 * width) ** 2, 0.0)))
 
     def seam_at(s):
         s = np.clip(s, l[0], L)
@@ -101,8 +114,8 @@ def _ruling_length(seam: PlaneCurve, kg_fn, width: float, beta: np.ndarray) -> n
         th = np.interp(s, l, seam.theta)
         return p, th
 
-    s = l.copy()
-    v = width / np.maximum(np.sin(beta), 1e-6)
+    # foot of the free-edge point: along the seam by the ruling's tangential run, scaled to the offset curve
+    s = l + v * np.cos(beta) / np.maximum(1 - kg0 * width, 1e-12) ** 0.5
     for _ in range(30):
         p, th = seam_at(s)
         Ts = np.stack([np.cos(th), np.sin(th)], -1)
@@ -119,12 +132,14 @@ def _ruling_length(seam: PlaneCurve, kg_fn, width: float, beta: np.ndarray) -> n
 
 
 def build_fold(kappa_g_fns, widths, L: float, kappa, tau=0.0, n: int = 121, nv: int = 9,
-               branch: str = "paper", l: np.ndarray | None = None, q: np.ndarray | None = None) -> FoldSurface:
+               branch: str = "paper", l: np.ndarray | None = None, q: np.ndarray | None = None,
+               planar_tol: float = 1e-3) -> FoldSurface:
     """Both flanks of the fold whose line has curvature kappa(l) and torsion tau(l) (floats or callables).
 
     kappa_g_fns: two vectorised callables (or floats) of l; widths: (w1, w2) in mm. Points are sampled at
     seam positions l (default n evenly spaced) and ruling fractions q (default nv evenly spaced in [0, 1];
     an (n, m) array gives each seam position its own fractions, e.g. to trace a diagonal mesh edge).
+    planar_tol: bending angle (rad) across a flank's width below which it counts as flat at that seam point.
     """
     l = np.linspace(0.0, L, n) if l is None else np.asarray(l, float)
     kfn, tfn = _as_callable(kappa, L), _as_callable(tau, L)
@@ -146,6 +161,18 @@ def build_fold(kappa_g_fns, widths, L: float, kappa, tau=0.0, n: int = 121, nv: 
         with np.errstate(divide="ignore", invalid="ignore"):
             dalpha = np.where(root > 1e-12, -s_i * (dkg * k - kg * dk) / (k**2 * root), 0.0)
         beta = kin.ruling_angle(alpha, dalpha, curve.tau, k)
+        # Where the flank is (nearly) flat along the seam (kappa_n -> 0, the state at the kinematic bound)
+        # the ruling direction is undetermined: cot(beta) = (a' - tau)/kappa_n is 0/0 and its value there
+        # costs no energy. Fade it to normal rulings below a bending of planar_tol across the width.
+        kn = k * np.sin(alpha)
+        fade = kn**2 / (kn**2 + (planar_tol / w) ** 2)
+        beta = np.arctan2(1.0, fade * (np.cos(beta) / np.maximum(np.sin(beta), 1e-300)))
+        # A ruling shallower than the reach limit would leave the flat piece through its own seam: such a
+        # state (narrow-ribbon theory used beyond kappa_g w << 1) has no developable flank of this width.
+        # Clamp and report how much of the seam needed it.
+        bmin = ruling_reach_limit(kg, w)
+        clamped = (beta < bmin) | (beta > np.pi - bmin)
+        beta = np.clip(beta, bmin, np.pi - bmin)
         seam = plane_curve(fn if np.ptp(kg) > 0 else float(kg[0]), L, l=l)
         V0 = _ruling_length(seam, fn, w, beta)
         qq = np.linspace(0.0, 1.0, nv) if q is None else np.asarray(q, float)
@@ -156,5 +183,5 @@ def build_fold(kappa_g_fns, widths, L: float, kappa, tau=0.0, n: int = 121, nv: 
         d = np.cos(alpha)[:, None] * curve.n - np.sin(alpha)[:, None] * curve.b
         Lr = cb * curve.t + sb * d
         xyz = curve.r[:, None, :] + v[..., None] * Lr[:, None, :]
-        flanks.append(FlankSurface(l, qq, kg, alpha, dalpha, beta, V0, flat, xyz, seam))
+        flanks.append(FlankSurface(l, qq, kg, alpha, dalpha, beta, V0, flat, xyz, seam, float(np.mean(clamped))))
     return FoldSurface(curve, tuple(flanks))

@@ -101,8 +101,10 @@ SECTIONS: dict[str, dict[str, Field]] = {
                         doc="reverse order every other layer, or shift by half a spacing"),
         "plot": F(bool, True, doc="write per-layer PNG previews"),
         "grid": F(float, 0.25, gt=0, hi=1.0, doc="spacing-control distance raster cell, in line widths"),
-        "stop": F(float, 0.75, gt=0, hi=1.0, doc="end a path where it comes within stop x line width of another"),
-        "seed": F(float, 0.9, gt=0, hi=2.0, doc="start paths only where the free distance is >= seed x line width"),
+        "stop": F(float, 0.55, gt=0, hi=1.0, doc="end a path where it comes within stop x line width of another"),
+        "seed": F(float, 0.65, gt=0, hi=2.0, doc="start paths only where the free distance is >= seed x line width"),
+        "steer_max_deg": F(float, 8.0, lo=0, hi=45, doc="largest turn off the director for spacing control (0: pure streamlines)"),
+        "stride": F(int, 8, lo=1, hi=64, doc="interleaved batches of interface seeds (each path steered against its neighbour)"),
         "tolerance": F(float, 0.002, lo=0, hi=0.1, doc="path simplification tolerance, mm"),
         "quality_grid": F(float, 0.125, gt=0, hi=0.5, doc="raster cell of the coverage/overlap measurement, in line widths"),
         "vs_print_diameter": F(int, 20, lo=1, hi=1000, doc="pixels per line width in the Vector Slicer path CSV"),
@@ -211,6 +213,7 @@ LCE: dict[str, Field] = {
 }
 
 FOLD_CLASSES = ("origami", "S+", "S-", "A+", "A-", "general")
+FOLD_STAGES = ("shape", "paper", "director", "toolpath", "simulate")  # stages that need a fold block
 
 
 # ----------------------------------------------------------------------------------------------
@@ -569,8 +572,12 @@ def build(data: dict, source: str = "") -> Recipe:
             raise SpecError(f"stages.{i}", f"got {s!r}; allowed: {', '.join(STAGES)}")
 
     fd = data.get("fold")
+    if fd is None and not any(s in FOLD_STAGES for s in stages):
+        # a job that designs no fold (a calibration print, a ridge study) may leave it out
+        return _finish(data, name, None, stages, source)
     if not isinstance(fd, dict):
-        raise SpecError("fold", "missing; expected a mapping with length, flanks (or lce), hinge, thickness")
+        need = ", ".join(s for s in stages if s in FOLD_STAGES) or "this recipe"
+        raise SpecError("fold", f"missing; {need} needs a mapping with length, flanks (or lce), hinge, thickness")
     for k in fd:
         if k not in ("length", "flanks", "hinge", "thickness", "lce"):
             raise SpecError(f"fold.{k}", "unknown key; allowed: length, flanks, hinge, thickness, lce")
@@ -595,11 +602,17 @@ def build(data: dict, source: str = "") -> Recipe:
     hinge = validate_section(fd.get("hinge", {"model": "lce" if lce else "free"}), HINGE, "fold.hinge")
     if hinge["model"] == "sprung" and (hinge["angle"] is None or hinge["stiffness"] is None):
         raise SpecError("fold.hinge", "model sprung needs angle_deg and stiffness")
-    fold = Fold(L, flanks, Section(hinge), t, lce)
-    state = _state(data.get("state"))
+    return _finish(data, name, Fold(L, flanks, Section(hinge), t, lce), stages, source)
+
+
+def _finish(data, name, fold, stages, source) -> Recipe:
+    default_state = {"mode": "equilibrium" if fold is not None and fold.lce is not None else "least_curved"}
+    state = _state(data.get("state", default_state))
     material = _material(data.get("material"))
     sections = {k: Section(validate_section(data.get(k), v, k)) for k, v in SECTIONS.items()}
-
+    flanks = fold.flanks if fold is not None else ()
+    L = fold.length if fold is not None else 0.0
+    fd = data.get("fold")
     if flanks and state.mode == "kappa":
         kmax = max(float(np.max(np.abs(f.kappa_g(np.linspace(0, L, 401))))) for f in flanks)
         if state.value < kmax * (1 - 1e-12):

@@ -43,13 +43,18 @@ class SliceSettings:
     line_width: float = 0.2
     step: float = 0.05          # RK4 step, mm
     grid: float = 0.25          # distance raster cell, in line widths
-    stop: float = 0.75          # cut a path where it comes within stop * d of another
-    seed: float = 0.9           # seed only where the free distance is >= seed * d
+    stop: float = 0.55          # cut a path where it comes within stop * d of another
+    seed: float = 0.65           # seed only where the free distance is >= seed * d
     min_length: float = 0.6     # prune paths shorter than this, mm
     tolerance: float = 0.002    # simplification tolerance, mm
     inset: float = 0.5          # centre lines stay this many line widths inside the outline
     max_rounds: int = 60
     max_seeds: int = 400        # seeds traced per round (the farthest ones)
+    steer_max_deg: float = 8.0  # largest turn off the director for spacing control, deg (0: pure streamlines)
+    steer_gain: float = 2.0     # turn (rad) per relative spacing error
+    block: float = 2.0          # at most one seed per block x block line widths per round
+    interface_seeds: bool = True
+    stride: int = 8             # interleaved batches of the interface seeds
 
 
 # ---------------------------------------------------------------------------------------------
@@ -68,9 +73,10 @@ def _inside(poly, p):
     return shapely.contains_xy(poly, p[:, 0], p[:, 1])
 
 
-def trace(field, poly, seeds, step, max_length):
+def trace(field, poly, seeds, step, max_length, steer=None):
     """Streamlines through `seeds` (m, 2), both ways, until they leave `poly` (prepared shapely
-    polygon), stall or close on themselves. Returns (list of (n, 2) arrays, seed index in each)."""
+    polygon), stall or close on themselves. Returns (list of (n, 2) arrays, seed index in each).
+    `steer(points, step_vectors) -> step_vectors` may turn each step (spacing control)."""
     seeds = np.asarray(seeds, float).reshape(-1, 2)
     m = len(seeds)
     if m == 0:
@@ -93,7 +99,10 @@ def trace(field, poly, seeds, step, max_length):
         k2 = _aligned(field, q + 0.5 * h * k1, k1)
         k3 = _aligned(field, q + 0.5 * h * k2, k2)
         k4 = _aligned(field, q + h * k3, k3)
-        qn = q + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        dq = h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        if steer is not None:
+            dq = steer(q, dq)
+        qn = q + dq
         ok = np.all(np.isfinite(qn), axis=1)
         ok[ok] = _inside(poly, qn[ok])
         # leaving (or undefined outside): end on the outline along the Euler direction
@@ -173,6 +182,30 @@ class _Raster:
         return ((d[i, j] * (1 - tx) + d[i, j + 1] * tx) * (1 - ty)
                 + (d[i + 1, j] * (1 - tx) + d[i + 1, j + 1] * tx) * ty)
 
+    def gradient(self, p):
+        """Central-difference gradient of the bilinear distance at p."""
+        e = 0.5 * self.h
+        gx = self.sample(p + [e, 0.0]) - self.sample(p - [e, 0.0])
+        gy = self.sample(p + [0.0, e]) - self.sample(p - [0.0, e])
+        return np.column_stack([gx, gy]) / (2 * e)
+
+    def steerer(self, target, gain, max_turn):
+        """Turn steps toward the distance `target` from the nearest accepted path: by
+        clip(gain (target - D) / target, +-max_turn) away from it, only where the nearest path
+        lies to the side (not ahead) and within the cutoff."""
+        def steer(q, dq):
+            D = self.sample(q)
+            g = self.gradient(q)
+            L = np.maximum(np.linalg.norm(dq, axis=1), 1e-300)
+            t = dq / L[:, None]
+            gp = g - np.sum(g * t, axis=1)[:, None] * t
+            gn = np.linalg.norm(gp, axis=1)
+            a = np.clip(gain * (target - D) / target, -max_turn, max_turn)
+            a = np.where((D < 0.98 * self.cutoff) & (gn > 0.5), a, 0.0)
+            side = gp / np.maximum(gn, 1e-300)[:, None]
+            return (np.cos(a)[:, None] * t + np.sin(a)[:, None] * side) * L[:, None]
+        return steer
+
     def stamp(self, path):
         """Lower the distances by those to the polyline (resampled finer than a cell)."""
         q = resample(path, 0.5 * self.h)
@@ -199,6 +232,17 @@ def resample(path, spacing):
     t = np.concatenate([np.arange(k) / k for k in n]) if len(n) < 64 else _frac(n)
     start = np.repeat(path[:-1], n, axis=0)
     return np.vstack([start + np.repeat(seg, n, axis=0) * t[:, None], path[-1:]])
+
+
+def even_points(path, spacing):
+    """Points every `spacing` of arc length along a polyline, centred (half a spacing of margin)."""
+    path = np.asarray(path, float)
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+    if len(path) < 2 or s[-1] <= 0:
+        return path[:1]
+    n = max(1, int(s[-1] / spacing))
+    t = 0.5 * (s[-1] - (n - 1) * spacing) + spacing * np.arange(n)
+    return np.column_stack([np.interp(t, s, path[:, 0]), np.interp(t, s, path[:, 1])])
 
 
 def _frac(n):
@@ -269,18 +313,22 @@ def place_streamlines(fld, cfg: SliceSettings, initial_seeds=None):
     db = np.full(X.shape, -1.0)
     db[inside] = shapely.distance(poly.boundary, shapely.points(X[inside], Y[inside])) + d
     max_len = 2.0 * fld.domain.length
-    block = max(1, int(round(2 * d / h)))
+    block = max(1, int(round(cfg.block * d / h)))
     paths = []
 
     seeds = [] if initial_seeds is None else [np.asarray(initial_seeds, float).reshape(-1, 2)]
-    if initial_seeds is None:
+    if initial_seeds is None and cfg.interface_seeds:
         for itf in fld.interfaces:
-            s = resample(np.asarray(itf, float), d)
+            s = even_points(np.asarray(itf, float), d)
             seeds.append(s[_inside(poly, s)])
     seeds = np.vstack(seeds) if seeds else np.zeros((0, 2))
     tried = np.zeros(X.shape, bool)   # cells whose seed failed: never seed there again
     rr = int(math.ceil(0.5 * d / h))
-    for _ in range(cfg.max_rounds):
+    # seeds in order along the interfaces, traced in `stride` interleaved batches so that each
+    # path is steered against its already accepted predecessor (a vectorised sweep)
+    pending = [seeds[k:: cfg.stride] for k in range(cfg.stride)] if len(seeds) else []
+    for _ in range(cfg.max_rounds + cfg.stride):
+        seeds = pending.pop(0) if pending else np.zeros((0, 2))
         if len(seeds) == 0:
             score = np.where(inside, np.minimum(ras.d, db), -1.0)
             ii, jj = _maxima(score, inside & ~tried, cfg.seed * d, block)
@@ -288,7 +336,8 @@ def place_streamlines(fld, cfg: SliceSettings, initial_seeds=None):
                 break
             top = np.argsort(-score[ii, jj], kind="stable")[: cfg.max_seeds]
             seeds = np.column_stack([X[ii[top], jj[top]], Y[ii[top], jj[top]]])
-        traces, idx = trace(fld, poly, seeds, cfg.step, max_len)
+        steer = ras.steerer(d, cfg.steer_gain, math.radians(cfg.steer_max_deg)) if cfg.steer_max_deg > 0 else None
+        traces, idx = trace(fld, poly, seeds, cfg.step, max_len, steer)
         # farthest first (free distance at the seed), ties by seed order
         free = np.minimum(ras.sample(seeds), _bsample(db, ras, seeds))
         for k in np.lexsort((np.arange(len(seeds)), -free)):
@@ -305,7 +354,6 @@ def place_streamlines(fld, cfg: SliceSettings, initial_seeds=None):
                 continue
             ras.stamp(run)
             paths.append(run)
-        seeds = np.zeros((0, 2))
     return paths
 
 

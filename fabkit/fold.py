@@ -72,6 +72,8 @@ def resolve_fold(spec, director=None) -> ResolvedFold | None:
 
     Returns None for LCE patterns that are not a single ICF (gripper, imported patterns)."""
     f = spec.fold
+    if f is None:
+        return None
     if f.flanks:
         fl = f.flanks
         ls = np.linspace(0.0, f.length, 201)
@@ -119,6 +121,8 @@ def resolve_state(spec, fold: ResolvedFold | None, need_profile: bool = False) -
         return ResolvedState(st.mode, None, None, st.branch)
     kg1, kg2 = fold.kappa_g0()
     bound = float(kin.kappa_bound(kg1, kg2))
+    if bound == 0.0 and st.mode != "kappa" and not need_profile:
+        return ResolvedState(st.mode, None, None, st.branch)  # a straight crease: nothing to select
     eq = None
     if st.mode == "kappa":
         k = st.value
@@ -161,8 +165,9 @@ def summary(spec, fold: ResolvedFold | None, state: ResolvedState) -> dict:
     """The fold and state blocks of summary.json (radians, 1/mm, mm)."""
     out = {"recipe": spec.name}
     if fold is None:
-        out["fold"] = {"class": "general", "kappa_g": None, "widths": None, "length": spec.fold.length,
-                       "pattern": spec.fold.lce.pattern if spec.fold.lce else None}
+        f = spec.fold
+        out["fold"] = None if f is None else {"class": "general", "kappa_g": None, "widths": None, "length": f.length,
+                                              "pattern": f.lce.pattern if f.lce else None}
     else:
         kg = fold.kappa_g0()
         out["fold"] = {"class": fold.fold_class, "kappa_g": [kg[0], kg[1]], "widths": list(fold.widths),

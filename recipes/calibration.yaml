@@ -3,16 +3,9 @@
 # its own priming (priming line + cleaning zig-zag) of a different size. Pick the sample with
 # repeatable, well-aligned lines (crossed polarisers) and copy its feed / separation / priming into
 # the pattern recipes. Only the gcode stage runs: no director or toolpath is needed.
-# The fold block is required by every recipe but unused here (no fold is designed): a flat strip pair.
+# No fold is designed, so the recipe has no fold block.
 name: calibration
-fold:
-  length: 15
-  flanks:
-    - {shape: strip, width: 3}
-    - {shape: strip, width: 3}
-  thickness: 0.1
 material: {preset: toluene}
-state: {kappa: 0.01}         # unused; a straight crease needs an explicit curvature
 stages: [gcode]
 print:
   line_width: 0.2            # W of the M221 flow model (extrusion per mm stays fixed)

@@ -190,3 +190,35 @@ def test_python_dash_m_entry_point(tmp_path):
 @pytest.mark.parametrize("recipe", sorted((ROOT / "recipes").glob("*.yaml")), ids=lambda p: p.stem)
 def test_shipped_recipes_validate(recipe, capsys):
     assert run_cli(["validate", str(recipe)], capsys)[0] == 0
+
+
+def test_mesh_writers_roundtrip(tmp_path):
+    from fabkit.io.mesh import read_ply, write_mesh
+    from fabkit.geometry.surface import build_fold
+    V, F, _ = build_fold([0.02, 0.02], (5, 5), 50, 0.03, n=11, nv=3).mesh()
+    write_mesh(tmp_path / "m.ply", V, F, "ply")
+    V2, F2 = read_ply(tmp_path / "m.ply")
+    assert np.allclose(V, V2, rtol=1e-8, atol=1e-9) and np.array_equal(F, F2)
+    write_mesh(tmp_path / "m.obj", V, F, "obj")
+    lines = (tmp_path / "m.obj").read_text().splitlines()
+    assert sum(x.startswith("v ") for x in lines) == len(V) and sum(x.startswith("f ") for x in lines) == len(F)
+    write_mesh(tmp_path / "m.stl", V, F, "stl")
+    assert (tmp_path / "m.stl").read_text().count("facet normal") == len(F)
+    with pytest.raises(ValueError, match="non-finite"):
+        write_mesh(tmp_path / "bad.ply", V * np.nan, F, "ply")
+
+
+def test_lce_recipe_shape_draws_the_relaxed_ridge(tmp_path, capsys):
+    code, _, err = run_cli(["run", str(ROOT / "recipes/lce_s_plus.yaml"), "--only", "shape", "--out", str(tmp_path),
+                            "--set", "shape.plot=false", "--set", "shape.formats=[ply]"], capsys)
+    assert code == 0, err
+    s = json.loads((tmp_path / "lce_s_plus" / "summary.json").read_text())
+    assert s["fold"]["source"] == "lce" and s["fold"]["class"] == "S+"
+    eq = s["equilibrium"]
+    assert eq["hinge"] == "lce" and eq["kappa"] > max(s["fold"]["kappa_g"])
+    assert s["shape"]["ridge"]["admissible"] and s["shape"]["ridge"]["max_dR"] > 0
+    V, _ = __import__("fabkit.io.mesh", fromlist=["read_ply"]).read_ply(tmp_path / "lce_s_plus" / "blunted.ply")
+    # the relaxed ridge stays near the sharp one: radius from the axis within max_dR of 1/kappa at the apex
+    centre = np.array([0.0, 1 / eq["kappa"], 0.0])
+    r = np.hypot(V[:, 0] - centre[0], V[:, 1] - centre[1])
+    assert r.max() <= 1 / eq["kappa"] + 1e-6 and r.max() >= 1 / eq["kappa"] - 2 * s["shape"]["ridge"]["max_dR"]

@@ -185,3 +185,19 @@ def build_fold(kappa_g_fns, widths, L: float, kappa, tau=0.0, n: int = 121, nv: 
         xyz = curve.r[:, None, :] + v[..., None] * Lr[:, None, :]
         flanks.append(FlankSurface(l, qq, kg, alpha, dalpha, beta, V0, flat, xyz, seam, float(np.mean(clamped))))
     return FoldSurface(curve, tuple(flanks))
+
+
+def revolution_mesh(R: np.ndarray, Z: np.ndarray, kappa: float, length: float, n_phi: int = 121):
+    """Surface of revolution of the meridian (R(s), Z(s)) about the axis of the fold circle, in the frame of
+    build_fold (fold circle in the xy-plane from the origin along +x, centre (0, 1/kappa, 0)), swept over the
+    seam length. Returns (vertices (N,3), faces (M,3))."""
+    R0 = 1.0 / kappa
+    phi = np.linspace(0.0, length * kappa, n_phi)
+    er = np.stack([np.sin(phi), -np.cos(phi), np.zeros_like(phi)], -1)  # outward radial unit vector
+    centre = np.array([0.0, R0, 0.0])
+    V = centre + R[None, :, None] * er[:, None, :] + Z[None, :, None] * np.array([0.0, 0.0, 1.0])
+    n, m = V.shape[:2]
+    idx = np.arange(n * m).reshape(n, m)
+    a, b, c, d = idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]
+    F = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
+    return V.reshape(-1, 3), F

@@ -10,8 +10,13 @@ from fabkit.io.common import require_finite, write_text
 _F = "%.9g"
 
 
-def _rows(a: np.ndarray, fmt: str) -> str:
-    return "\n".join(" ".join(fmt % x for x in row) for row in a)
+def _rows(a: np.ndarray, fmt: str, sep: str = " ") -> str:
+    """Format a 2D array row by row with one C-level % over the whole block (fast, fixed format)."""
+    a = np.asarray(a)
+    if a.size == 0:
+        return ""
+    line = sep.join([fmt] * a.shape[1])
+    return "\n".join([line] * a.shape[0]) % tuple(a.ravel().tolist())
 
 
 def write_ply(path: Path, vertices: np.ndarray, faces: np.ndarray, comment: str = "fabkit") -> str:
@@ -19,15 +24,16 @@ def write_ply(path: Path, vertices: np.ndarray, faces: np.ndarray, comment: str 
     head = ["ply", "format ascii 1.0", f"comment {comment}", f"element vertex {len(vertices)}",
             "property float x", "property float y", "property float z", f"element face {len(faces)}",
             "property list uchar int vertex_indices", "end_header"]
-    body = _rows(vertices, _F) + "\n" + "\n".join("3 %d %d %d" % tuple(f) for f in faces)
+    tri = np.column_stack([np.full(len(faces), 3), faces])
+    body = _rows(vertices, _F) + "\n" + _rows(tri, "%d")
     return write_text(path, "\n".join(head) + "\n" + body + "\n")
 
 
 def write_obj(path: Path, vertices: np.ndarray, faces: np.ndarray, comment: str = "fabkit") -> str:
     require_finite(str(path), vertices)
-    text = f"# {comment}\n" + "\n".join("v " + " ".join(_F % x for x in v) for v in vertices) + "\n"
-    text += "\n".join("f %d %d %d" % tuple(f + 1) for f in faces) + "\n"
-    return write_text(path, text)
+    v = "v " + _rows(vertices, _F).replace("\n", "\nv ")
+    f = "f " + _rows(np.asarray(faces) + 1, "%d").replace("\n", "\nf ")
+    return write_text(path, f"# {comment}\n{v}\n{f}\n")
 
 
 def write_stl(path: Path, vertices: np.ndarray, faces: np.ndarray, name: str = "fabkit") -> str:
@@ -36,15 +42,11 @@ def write_stl(path: Path, vertices: np.ndarray, faces: np.ndarray, name: str = "
     nrm = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     ln = np.linalg.norm(nrm, axis=1, keepdims=True)
     nrm = np.divide(nrm, ln, out=np.zeros_like(nrm), where=ln > 0)
-    out = [f"solid {name}"]
-    for nv, t in zip(nrm, tri):
-        out.append("facet normal " + " ".join(_F % x for x in nv))
-        out.append("outer loop")
-        out.extend("vertex " + " ".join(_F % x for x in p) for p in t)
-        out.append("endloop")
-        out.append("endfacet")
-    out.append(f"endsolid {name}")
-    return write_text(path, "\n".join(out) + "\n")
+    facet = ("facet normal {f} {f} {f}\nouter loop\nvertex {f} {f} {f}\nvertex {f} {f} {f}\nvertex {f} {f} {f}\n"
+             "endloop\nendfacet").replace("{f}", _F)
+    block = np.concatenate([nrm, tri.reshape(-1, 9)], axis=1)
+    body = "\n".join([facet] * len(block)) % tuple(block.ravel().tolist()) if len(block) else ""
+    return write_text(path, f"solid {name}\n{body}\nendsolid {name}\n")
 
 
 WRITERS = {"ply": write_ply, "obj": write_obj, "stl": write_stl}

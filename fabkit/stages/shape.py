@@ -43,4 +43,32 @@ def run(ctx: StageContext) -> StageResult:
         if pred.family is not None:
             files.append(plots.plot_family(out / "isometry_family.png", k, a1, a2, state.kappa, f"{spec.name}: isometry family"))
     summary = {"shape": {"vertices": int(len(verts)), "triangles": int(len(faces)), "branch": state.branch, **pred.figures}}
+    if spec.fold.hinge.model == "lce" and fold.uniform and state.branch == "paper" and fold.fold_class != "origami":
+        files += _blunted_ridge(spec, fold, state, st, out, summary["shape"])
     return StageResult(files, summary, pred)
+
+
+def _blunted_ridge(spec, fold, state, st, out, summary) -> list[str]:
+    """The LCE fold drawn with its relaxed ridge (SI sec. 5): a surface of revolution of the FEM meridian."""
+    from fabkit.geometry.surface import revolution_mesh
+    from fabkit.mechanics.ridge import blunted_profile
+
+    k = float(state.kappa)
+    a1, a2 = abs(state.alpha[0]), abs(state.alpha[1])  # ridge convention: both arccos(kg_i/|kappa|)
+    res = blunted_profile(1.0 / k, spec.fold.thickness, a1, a2, fold.widths, mu=spec.material.shear_modulus)
+    if not res.success:
+        raise SpecError("fold.thickness", f"ridge relaxation failed at t = {spec.fold.thickness:g} mm: {res.message}")
+    # build_fold puts flank 1 towards -z and flank 2 towards +z for the paper branch: flip the meridian's Z
+    R, Z = np.asarray(res.R), -np.asarray(res.Z)
+    V, F = revolution_mesh(R, Z, k, fold.length, st.samples_l)
+    files = [write_mesh(out / f"blunted.{fmt}", V, F, fmt) for fmt in st.formats]
+    files.append(write_csv(out / "ridge_profile.csv", ["s", "R", "Z"], [np.asarray(res.s), R, Z]))
+    if st.plot:
+        from fabkit.io import plots
+
+        step = max(1, len(R) // 120)  # a lighter copy for the picture only
+        Vp, Fp = revolution_mesh(R[::step], Z[::step], k, fold.length, min(st.samples_l, 90))
+        files.append(plots.plot_surface(out / "blunted.png", Vp, Fp, None, f"{spec.name}: relaxed ridge, max dR = {res.max_dR:.3g} mm"))
+    summary["ridge"] = {"method": getattr(res, "method", "fem"), "nodes": int(res.nodes), "max_dR": float(res.max_dR),
+                        "admissible": bool(res.admissible), "ridge_energy_density": float(res.ridge_energy_density)}
+    return files

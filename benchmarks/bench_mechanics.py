@@ -35,7 +35,7 @@ def numeric_kappa(kg1, kg2, w1, w2, hinge, t, mat):
 
     b = max(abs(kg1), abs(kg2))
     f = lambda k: float(eq.total_energy_homogeneous(k, kg1, kg2, w1, w2, hinge, t, mat))  # noqa: E731
-    ks = b * np.concatenate([[1.0], 1 + np.geomspace(1e-10, 1e4, 4000)])
+    ks = b * np.concatenate([[1.0], 1 + np.geomspace(1e-10, 1e8, 6000)])
     i = int(np.argmin(eq.total_energy_homogeneous(ks, kg1, kg2, w1, w2, hinge, t, mat)))
     lo, hi = ks[max(i - 1, 0)], ks[min(i + 1, len(ks) - 1)]
     r = minimize_scalar(f, bounds=(lo, hi), method="bounded", options={"xatol": 1e-14 * hi})
@@ -55,6 +55,7 @@ def bench_homogeneous():
                 kg1, kg2 = g1 * s, g2 * s
                 for w1, w2 in widths:
                     w1 = 0.999 / kg1 if w1 == "edge" and kg1 > 0 else (8.0 if w1 == "edge" else w1)
+                    w1, w2 = (min(w, 0.999 / kg) if kg > 0 else w for w, kg in ((w1, kg1), (w2, kg2)))  # kg w < 1
                     for t in ts:
                         r = eq.homogeneous(kg1, kg2, w1, w2, hinge, t, mat)
                         worst = max(worst, abs(r.kappa / numeric_kappa(kg1, kg2, w1, w2, hinge, t, mat) - 1))

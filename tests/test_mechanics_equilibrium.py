@@ -18,10 +18,10 @@ SPRUNG = [{"model": "sprung", "angle": g, "stiffness": k} for g in (0.5, 2.0, 4.
 
 
 def _numeric_min(kg1, kg2, w1, w2, hinge, t, mat):
-    """Independent reference: dense log scan of rho(kappa) on [bound, 1e4 bound], then bounded Brent."""
+    """Independent reference: dense log scan of rho(kappa) on [bound, 1e8 bound], then bounded Brent."""
     b = max(abs(kg1), abs(kg2))
     f = lambda k: float(eq.total_energy_homogeneous(k, kg1, kg2, w1, w2, hinge, t, mat))  # noqa: E731
-    ks = b * np.concatenate([[1.0], 1 + np.geomspace(1e-10, 1e4, 4000)])
+    ks = b * np.concatenate([[1.0], 1 + np.geomspace(1e-10, 1e8, 6000)])
     e = eq.total_energy_homogeneous(ks, kg1, kg2, w1, w2, hinge, t, mat)
     i = int(np.argmin(e))
     lo, hi = ks[max(i - 1, 0)], ks[min(i + 1, len(ks) - 1)]

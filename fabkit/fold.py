@@ -157,8 +157,13 @@ def equilibrium(spec, fold: ResolvedFold):
     f = spec.fold
     if fold.uniform:
         kg1, kg2 = fold.kappa_g0()
-        return eqm.homogeneous(kg1, kg2, fold.widths[0], fold.widths[1], f.hinge, f.thickness, spec.material)
-    return eqm.inhomogeneous(spec.fold.flanks[0], spec.fold.flanks[1], fold.length, f.hinge, f.thickness, spec.material)
+        return eqm.homogeneous(kg1, kg2, fold.widths[0], fold.widths[1], f.hinge, f.thickness, spec.material,
+                               branch=spec.state.branch, length=fold.length)
+    st = spec.settings("shape")
+    ends = st.end_fold_angles  # radians; empty = free ends
+    return eqm.inhomogeneous(spec.fold.flanks[0], spec.fold.flanks[1], fold.length, f.hinge, f.thickness, spec.material,
+                             n=st.equilibrium_nodes, bc="fold_angle" if ends else "free", end_angles=ends or None,
+                             branch=spec.state.branch)
 
 
 def summary(spec, fold: ResolvedFold | None, state: ResolvedState) -> dict:
@@ -178,10 +183,6 @@ def summary(spec, fold: ResolvedFold | None, state: ResolvedState) -> dict:
         s.update(kappa=state.kappa, alpha=list(state.alpha), fold_angle=state.alpha[0] - state.alpha[1])
     out["state"] = s
     if state.equilibrium is not None:
-        e = state.equilibrium
-        out["equilibrium"] = {"kappa": float(np.atleast_1d(e.kappa)[0]),
-                              "alpha": [float(np.atleast_1d(a)[0]) for a in e.alpha],
-                              "energy_density": float(np.atleast_1d(e.energy_density)[0]),
-                              "hinge": e.hinge}
+        out["equilibrium"] = state.equilibrium.summary()
     return out
 

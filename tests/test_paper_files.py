@@ -37,7 +37,7 @@ def svg_layers(path):
     out = {}
     for g in svg.elements():
         if isinstance(g, se.Group) and not isinstance(g, se.SVG) and g.id in labels:
-            out[labels[g.id]] = [e * se.Matrix.scale(scale) for e in g if isinstance(e, se.Path)]
+            out[labels[g.id]] = [_reified(e * se.Matrix.scale(scale)) for e in g if isinstance(e, se.Path)]
     return svg, scale, out
 
 
@@ -136,7 +136,7 @@ def test_svg_ticks_inside_and_clear(case, tmp_path):
             assert np.allclose(np.hypot(*(base - c).T), R, atol=1e-5)  # ticks start on the seam arc
         else:
             pos = np.sort(np.hypot(*(base - start).T))
-        assert np.allclose(pos, expect, atol=1e-3)
+        assert np.allclose(pos, expect, atol=1e-4)
 
 
 def se_point(t):
@@ -300,3 +300,9 @@ def test_layout_many_shares_one_sheet(tmp_path):
         for q in polys[:i]:
             assert not p.intersects(q)
     assert res.summary["paper"]["sheets"] == 1 and len(res.summary["paper"]["pieces"]) == 12
+
+
+def _reified(p):
+    """Apply the pending scale to the stored coordinates (point() ignores it until reify())."""
+    p.reify()
+    return p

@@ -169,4 +169,35 @@ def run_recipes(recipes, out_root=None, only=None, cache=None, quiet=False) -> l
 
         dup = next(n for n in names if names.count(n) > 1)
         raise SpecError("name", f"two recipes are both named {dup!r}; names pick output folders and must differ")
-    return [run_recipe(r, root / r.name, only, cache, quiet) for r in recipes]
+    if SHARED_SHEET in names:
+        from fabkit.errors import SpecError
+
+        raise SpecError("name", f"{SHARED_SHEET!r} is reserved for the shared cutting sheet of a multi-recipe run")
+    summaries = [run_recipe(r, root / r.name, only, cache, quiet) for r in recipes]
+    cutters = [r for r in recipes if "paper" in plan(r.stages, only)]
+    if len(cutters) > 1:
+        shared_sheet(cutters, root / SHARED_SHEET)
+    return summaries
+
+
+SHARED_SHEET = "paper_sheet"
+
+
+def shared_sheet(specs, out_dir: Path) -> dict:
+    """All pieces of several recipes on one set of sheets (sheet settings from the first recipe)."""
+    from fabkit.stages.paper import layout_many
+
+    out_dir = Path(out_dir)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    try:
+        t0 = time.perf_counter()
+        res = layout_many(specs, tmp)
+        summary = {"recipes": [s.name for s in specs], **res.summary,
+                   "stages": {"paper": {"seconds": round(time.perf_counter() - t0, 6), "files": sorted(res.files)}}}
+        (tmp / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False, default=_jsonable) + "\n")
+        _replace_dir(tmp, out_dir)
+        return summary
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise

@@ -10,4 +10,4 @@ fold:
   thickness: 0.25
 material: {preset: paper}
 state: {kappa: 0.035}
-stages: [shape]
+stages: [shape, paper]

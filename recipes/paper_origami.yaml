@@ -10,4 +10,4 @@ fold:
   thickness: 0.25
 material: {preset: paper}
 state: {fold_angle_deg: -90}
-stages: [shape]
+stages: [shape, paper]

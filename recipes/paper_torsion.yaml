@@ -11,4 +11,4 @@ fold:
   thickness: 0.25
 material: {preset: paper}
 state: {mode: equilibrium}   # free hinge: flank bending only; the fold line comes out with torsion
-stages: [shape]
+stages: [shape, paper]

@@ -222,3 +222,12 @@ def test_lce_recipe_shape_draws_the_relaxed_ridge(tmp_path, capsys):
     centre = np.array([0.0, 1 / eq["kappa"], 0.0])
     r = np.hypot(V[:, 0] - centre[0], V[:, 1] - centre[1])
     assert r.max() <= 1 / eq["kappa"] + 1e-6 and r.max() >= 1 / eq["kappa"] - 2 * s["shape"]["ridge"]["max_dR"]
+
+
+def test_several_paper_recipes_share_one_sheet(tmp_path, capsys):
+    recs = [str(ROOT / f"recipes/paper_{n}.yaml") for n in ("s_plus", "a_minus")]
+    code, _, err = run_cli(["run", *recs, "--only", "paper", "--out", str(tmp_path), "--set", "paper.labels=false"], capsys)
+    assert code == 0, err
+    s = json.loads((tmp_path / "paper_sheet" / "summary.json").read_text())
+    assert s["recipes"] == ["paper_s_plus", "paper_a_minus"] and len(s["paper"]["pieces"]) == 4
+    assert (tmp_path / "paper_sheet" / "paper_cut.svg").exists() and (tmp_path / "paper_sheet" / "paper_cut.dxf").exists()

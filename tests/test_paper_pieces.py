@@ -3,7 +3,7 @@ import math
 
 import numpy as np
 import pytest
-from shapely.geometry import LineString, Polygon
+from shapely.geometry import LineString, Point, Polygon
 
 from fabkit import spec
 from fabkit.errors import SpecError
@@ -207,3 +207,15 @@ def test_regmarks_keep_out_and_no_rotation():
     for p in sh.layers["cut"]:
         assert Polygon(flatten(p, 1e-3)).distance(keep) >= 5.0 - 0.02
     assert all(p.rot == 0.0 for p in pl)
+
+
+def test_score_guides_parallel_to_seam():
+    sp = make("s_plus", CASES["s_plus"], paper={"score": True, "tick_length": 4.0})
+    sheets, pieces, pl = make_sheets([sp])
+    guides = sheets[0].layers["score"]
+    assert len(guides) == 2
+    for g, pc, p in zip(guides, pieces, pl):
+        seam = LineString(flatten(p.apply(pc.seam_path()), 1e-5))
+        pts = flatten(g, 1e-5)
+        assert np.allclose([seam.distance(Point(q)) for q in pts], 4.0, atol=1e-4)
+        assert abs(arc_lengths(g).sum() - L * (R - 4.0) / R) < 1e-9  # offset arc of radius R - 4

@@ -200,9 +200,11 @@ LCE: dict[str, Field] = {
     "arm_width": F(float, 12.0, gt=0, doc="gripper arm width, mm"),
     "span": F(float, 48.0, gt=0, doc="gripper span tip to tip, mm"),
     "arms": F(int, 4, lo=2, hi=12, doc="gripper arms"),
-    "centre": F(str, "mitre", choices=("mitre",),
-                doc="gripper centre: each arm's pattern continued to the centre and cut along the bisectors "
-                    "between neighbouring arms (every interface mirrors the two directors)"),
+    "centre": F(str, "mitre", choices=("mitre", "square"),
+                doc="gripper centre: mitre = each arm's pattern continued to the centre and cut along the bisectors "
+                    "between neighbouring arms; square = a uniaxial centre polygon whose director bisects "
+                    "neighbouring arms' middle directors, joined to each arm along a curved root that bisects "
+                    "the two directors at every point (both metric compatible)"),
     "arm_fold": F(str, "A+", choices=("A+", "A-"),
                   doc="gripper arm folds: A+ middle director across the arm, arcs' outer edges on the interfaces; "
                       "A- middle director along the arm, arcs' inner edges on the interfaces"),

@@ -13,10 +13,11 @@ from fabkit.lce import metric as M
 LP, LT = 0.5, 1.33
 
 
+@pytest.mark.parametrize("centre", ["mitre", "square"])
 @pytest.mark.parametrize("n", [2, 3, 4, 6])
-def test_outline_area_and_regions(n):
+def test_outline_area_and_regions(n, centre):
     A, span, a = 12.0, 48.0, 4.0
-    g = D.gripper(n, A, span, a, "A+", LP, LT)
+    g = D.gripper(n, A, span, a, "A+", LP, LT, centre=centre)
     R = span / 2
     if n > 2:
         apothem = A / (2 * math.tan(math.pi / n))
@@ -25,22 +26,26 @@ def test_outline_area_and_regions(n):
         expected = A * span
     assert g.domain.area == pytest.approx(expected, rel=1e-9)
     assert sum(r.area for _, r in g.regions) == pytest.approx(expected, rel=1e-9)  # regions tile the domain
-    assert len(g.interfaces) == 2 * n + (n if n > 2 else 0)
+    assert len(g.interfaces) == 2 * n + (n if n > 2 or centre == "square" else 0)
     assert g.fold_kappa_g is None and g.meta["arm_class"] == "A+" and g.meta["folds"] == 2 * n
     x0, y0, x1, y1 = g.domain.bounds
     assert max(x1, y1) == pytest.approx(R)
 
 
+@pytest.mark.parametrize("centre", ["mitre", "square"])
 @pytest.mark.parametrize("n", [2, 3, 4, 5, 6])
 @pytest.mark.parametrize("fold", ["A+", "A-"])
-def test_every_interface_is_metric_compatible(n, fold):
-    g = D.gripper(n, 12.0, 48.0, 4.0, fold, LP, LT)
+def test_every_interface_is_metric_compatible(n, fold, centre):
+    g = D.gripper(n, 12.0, 48.0, 4.0, fold, LP, LT, centre=centre)
     comp = D.compatibility(g)
     assert len(comp) == len(g.interfaces)
-    for c, curve in zip(comp, g.interfaces):
-        assert c["mismatch"] < 1e-12
-        assert c["length"][0] == pytest.approx(c["length"][1], rel=1e-12)
-    # the arms' folds carry a continuous director; the mitres a discontinuous one that they bisect
+    # mitres are exact; the square centre's curved roots are polylines (chord-midpoint check: first
+    # order at the arcs' square-root ends, second order in total length)
+    tol, tol_len = (1e-12, 1e-12) if centre == "mitre" else (3e-5, 1e-6)
+    for c in comp:
+        assert c["mismatch"] < tol
+        assert c["length"][0] == pytest.approx(c["length"][1], rel=tol_len)
+    # the arms' folds carry a continuous director; the mitres and roots a discontinuous one they bisect
     fns = g.meta["side_angle"]
     for curve, (a, b) in zip(g.interfaces, g.meta["sides"]):
         mid = 0.5 * (curve[1:] + curve[:-1])
@@ -50,8 +55,33 @@ def test_every_interface_is_metric_compatible(n, fold):
         else:
             t = np.diff(curve, axis=0)
             phi = np.arctan2(t[:, 1], t[:, 0])
-            assert np.allclose(np.sin(pa + pb - 2 * phi), 0, atol=1e-12)  # mirror images in the mitre
+            assert np.allclose(np.sin(pa + pb - 2 * phi), 0, atol=1e-3 if centre == "square" else 1e-12)
             assert np.abs(np.sin(pa - pb)).max() > 0.1
+
+
+def test_square_centre_roots_converge_and_bisect_neighbours():
+    mism, dlen = [], []
+    for samples in (500, 2000):
+        g = D.gripper(4, 12.0, 48.0, 4.0, "A+", LP, LT, centre="square", samples=samples)
+        comp = D.compatibility(g)
+        mism.append(max(c["mismatch"] for c in comp))
+        dlen.append(max(abs(c["length"][0] - c["length"][1]) / c["length"][0] for c in comp))
+    assert mism[1] < mism[0] / 3 and dlen[1] < dlen[0] / 10
+    # 4 A+ arms: middle directors alternate 90 and 0 deg; the centre's director bisects them (45 deg)
+    assert g.meta["centre_angle"] == pytest.approx(math.pi / 4)
+    assert np.sin(g.angle(0.0, 0.0) - math.pi / 4) == pytest.approx(0, abs=1e-12)
+    assert np.sin(g.angle(20.0, 0.0) - math.pi / 2) == pytest.approx(0, abs=1e-12)
+    # each root crosses its arm from edge to edge, outside the centre square
+    for k in range(4):
+        root = g.interfaces[k]
+        phi = k * math.pi / 2
+        s = root @ np.array([math.cos(phi), math.sin(phi)])
+        t = root @ np.array([-math.sin(phi), math.cos(phi)])
+        assert t[0] == pytest.approx(-6) and t[-1] == pytest.approx(6) and np.all(np.diff(t) >= 0)
+        assert s.min() == pytest.approx(6.0) and s.max() < 24.0
+    # A- arms (middle director along the arm) need a centre director off the arms' normals
+    gm = D.gripper(4, 12.0, 48.0, 4.0, "A-", LP, LT, centre="square")
+    assert all(abs(math.sin(gm.meta["centre_angle"] - k * math.pi / 2 - math.pi / 2)) > 0.5 for k in range(4))
 
 
 def test_a_mismatched_centre_would_be_detected():
@@ -63,9 +93,10 @@ def test_a_mismatched_centre_would_be_detected():
     assert mism > 0.1
 
 
+@pytest.mark.parametrize("centre", ["mitre", "square"])
 @pytest.mark.parametrize("n", [3, 4])
-def test_angle_agrees_with_regions_and_symmetry(n):
-    g = D.gripper(n, 12.0, 48.0, 4.0, "A+", LP, LT)
+def test_angle_agrees_with_regions_and_symmetry(n, centre):
+    g = D.gripper(n, 12.0, 48.0, 4.0, "A+", LP, LT, centre=centre)
     rng = np.random.default_rng(0)
     for name, reg in g.regions:
         x0, y0, x1, y1 = reg.bounds
@@ -74,6 +105,11 @@ def test_angle_agrees_with_regions_and_symmetry(n):
         assert len(p) > 10
         got, ref = g.angle(p[:, 0], p[:, 1]), g.meta["side_angle"][name](p[:, 0], p[:, 1])
         assert np.allclose(np.sin(got - ref), 0, atol=1e-12)
+    if centre == "square":  # a uniaxial centre keeps only the half-turn (even n)
+        if n % 2 == 0:
+            p = rng.uniform(-20, 20, size=(500, 2))
+            assert np.allclose(np.sin(g.angle(-p[:, 0], -p[:, 1]) - g.angle(p[:, 0], p[:, 1])), 0, atol=1e-9)
+        return
     # rotating by one arm maps the pattern onto itself
     phi = 2 * math.pi / n
     p = rng.uniform(-20, 20, size=(500, 2))
@@ -128,3 +164,5 @@ def test_bad_gripper_dimensions():
         D.gripper(4, 12.0, 12.0, 4.0, "A+", LP, LT)
     with pytest.raises(SpecError, match="fold.lce.centre"):
         D.gripper(4, 12.0, 48.0, 4.0, "A+", LP, LT, centre="round")
+    with pytest.raises(SpecError, match="fold.lce.span"):  # curved roots longer than the arms
+        D.gripper(4, 12.0, 14.0, 4.0, "A+", LP, LT, centre="square")

@@ -59,9 +59,10 @@ def test_shipped_recipes(tmp_path, name):
     lce = res.summary["lce"]
     expected = {"lce_s_plus": "S+", "lce_s_minus": "S-", "lce_a_plus": "A+", "lce_a_minus": "A-", "lce_gripper": "A+"}
     assert lce["class"] == expected[name]
-    assert lce["max_length_mismatch"] < 1e-12
+    assert lce["max_length_mismatch"] < (3e-5 if name == "lce_gripper" else 1e-12)
     if name == "lce_gripper":
-        assert lce["folds"] == 8 and res.summary["director"]["bounds"] == pytest.approx([-24, -24, 24, 24])
+        assert lce["folds"] == 8 and lce["centre"] == "square" and lce["max_length_mismatch"] < 3e-5
+        assert res.summary["director"]["bounds"] == pytest.approx([-24, -24, 24, 24])
         assert res.summary["director"]["area"] == pytest.approx(4 * 12 * 18 + 144)
     else:
         assert res.summary["director"]["bounds"] == pytest.approx([0, -5, 30, 5])

@@ -35,6 +35,19 @@ actuated length at every point (metric compatible, checked in tests). The mitre 
 centre to the inner corners P_k = (A/2) / sin(pi/n) e(phi_k + pi/n); inside the regular n-gon of the
 P_k (a square of side A for 4 arms) the uniaxial middle strips of neighbouring arms meet on them.
 Needs R > A / (2 tan(pi/n)) (arms longer than the centre polygon).
+
+Centre ('square'): one uniaxial centre region of director theta_c, joined to arm k along a curved root
+s = S_k(t) in the arm frame. A root is metric compatible when at every point its tangent bisects the
+centre director and the arm's director there, i.e. its angle to the arm axis is
+beta(t) = (theta_arm(t) + theta_c - phi_k)/2 (mod pi/2), so S_k'(t) = cot beta(t), integrated across the
+arm (trapezoid in the arc's own parameter psi, where t(psi) is smooth). Across an arm theta_arm spans pi/2
+either side of the middle strip's director mu, so beta stays in (0, pi) (the root crosses the arm) iff
+theta_c - phi_k avoids pi/2 - mu (mod pi); theta_c is the middle of the widest gap between those
+forbidden values: 45 deg for 4 A+ arms, bisecting the neighbouring arms' middle directors (90 and 0 deg).
+Each root is shifted along its arm until it just touches the centre polygon (min S_k = apothem; A/2 for
+two arms), so the outline stays the cross; the centre region is the cross minus the arms beyond their
+roots. The roots are polylines (2 x `samples` + 2 points): the pointwise length mismatch measured at
+chord midpoints is ~1e-5 (first order at the arcs' square-root ends), the total length agrees to ~1e-7.
 """
 from __future__ import annotations
 
@@ -187,8 +200,39 @@ def arm_profile(m: float, a: float, arm_fold: str):
     return full, {"middle": middle, "plus": plus, "minus": minus}
 
 
+def _arm_branch(m: float, a: float, arm_fold: str, samples: int):
+    """Samples across an arm, t from -A/2 to A/2, of the director angle in the arm frame on a
+    continuous branch (within pi/2 of the middle strip's). Flank samples are parametrised by psi (t is
+    a smooth function of psi; psi of t has square-root ends), graded towards both ends of each flank."""
+    u = np.linspace(0.0, 1.0, samples + 1)
+    psi = 0.5 * math.pi * (u - 0.9 * np.sin(2 * math.pi * u) / (2 * math.pi))  # graded: finer at both ends
+    if arm_fold == "A+":  # outer arc: d = a/2 (1 + cos 2psi), psi = pi/2 at the interface
+        mu, d = math.pi / 2, 0.5 * a * (1 + np.cos(2 * psi))
+    else:  # inner arc: d = a/2 (1 - cos 2psi), psi = 0 at the interface
+        mu, d = 0.0, 0.5 * a * (1 - np.cos(2 * psi))
+    order = np.argsort(d)
+    d, psi = d[order], psi[order]
+    t_plus, th_plus = 0.5 * m + d, psi
+    th_minus = 2 * mu - psi  # the mirror image -psi on the branch continuous with the middle strip
+    t = np.concatenate([-(0.5 * m + d[::-1]), t_plus])
+    th = np.concatenate([th_minus[::-1], th_plus])
+    return t, th, mu
+
+
+def centre_director(phis, mu: float) -> float:
+    """Uniaxial centre director for the 'square' centre: each arm's root can bisect the centre and
+    arm directors while crossing the arm only if the centre director avoids f_k = phi_k + pi/2 - mu
+    (mod pi). Take the middle of the widest gap between the f_k (the first one on ties): for 4 A+ arms
+    45 deg, which bisects the neighbouring arms' middle directors."""
+    f = np.sort(np.mod(np.asarray(phis) + math.pi / 2 - mu, math.pi))
+    f = np.unique(np.round(f, 12))
+    gaps = np.diff(np.concatenate([f, [f[0] + math.pi]]))
+    i = int(np.argmax(gaps))
+    return float(np.mod(f[i] + 0.5 * gaps[i], math.pi))
+
+
 def gripper(arms: int, arm_width: float, span: float, arc_width: float, arm_fold: str,
-            lam_par: float, lam_perp: float, centre: str = "mitre") -> DirectorField:
+            lam_par: float, lam_perp: float, centre: str = "mitre", samples: int = 2000) -> DirectorField:
     from shapely import affinity
     from shapely.geometry import Polygon, box
     from shapely.ops import unary_union
@@ -197,11 +241,11 @@ def gripper(arms: int, arm_width: float, span: float, arc_width: float, arm_fold
     m = A - 2 * a
     if m <= 0:
         raise SpecError("fold.lce.width", f"got {a!r}; the two arc strips must leave a middle strip: allowed < arm_width/2 = {A / 2:g}")
+    if centre not in ("mitre", "square"):
+        raise SpecError("fold.lce.centre", f"got {centre!r}; allowed: mitre, square")
     apothem = 0.5 * A / math.tan(math.pi / n)
     if R <= apothem + 1e-9:
         raise SpecError("fold.lce.span", f"got {span!r}; arms must reach beyond the centre polygon: allowed > {2 * apothem:.6g} mm")
-    if centre != "mitre":
-        raise SpecError("fold.lce.centre", f"got {centre!r}; allowed: mitre")
     full, pieces = arm_profile(m, a, arm_fold)
     step = 2 * math.pi / n
     phis = [k * step for k in range(n)]
@@ -210,63 +254,106 @@ def gripper(arms: int, arm_width: float, span: float, arc_width: float, arm_fold
         c, s = math.cos(phi), math.sin(phi)
         return x * c + y * s, -x * s + y * c
 
-    def angle(x, y):
-        x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
-        k = np.floor((np.arctan2(y, x) + 0.5 * step) / step) % n  # mitre partition = nearest arm axis
-        phi = k * step
-        t = -x * np.sin(phi) + y * np.cos(phi)
-        return wrap(phi + full(t))
-
-    side_angle, regions, interfaces, sides = {}, [], [], []
-    big = 4.0 * (R + A)
-    for k, phi in enumerate(phis):
-        def arm_fn(x, y, phi=phi):
-            _, t = to_arm(np.asarray(x, float), np.asarray(y, float), phi)
-            return wrap(phi + full(t))
-        side_angle[f"arm{k}"] = arm_fn
-        angs = np.linspace(phi - 0.5 * step, phi + 0.5 * step, 17)
-        wedge = Polygon([(0.0, 0.0)] + [(big * math.cos(u), big * math.sin(u)) for u in angs])
-        for name, (t0, t1) in (("minus", (-A / 2, -m / 2)), ("middle", (-m / 2, m / 2)), ("plus", (m / 2, A / 2))):
-            band = affinity.rotate(box(0.0, t0, R, t1), phi, origin=(0.0, 0.0), use_radians=True)
-            regions.append((f"arm{k}.{name}", band.intersection(wedge)))
-
-            def region_fn(x, y, phi=phi, f=pieces[name]):
-                _, t = to_arm(np.asarray(x, float), np.asarray(y, float), phi)
-                return wrap(phi + f(t))
-            side_angle[f"arm{k}.{name}"] = region_fn
+    def to_xy(s_, t_, phi):
         c, s = math.cos(phi), math.sin(phi)
-        for tt, pair in ((m / 2, (f"arm{k}.middle", f"arm{k}.plus")), (-m / 2, (f"arm{k}.minus", f"arm{k}.middle"))):
-            s0 = abs(tt) / math.tan(0.5 * step) if n > 2 else 0.0
-            p0 = (s0 * c - tt * s, s0 * s + tt * c)
-            p1 = (R * c - tt * s, R * s + tt * c)
-            interfaces.append(_line(p0, p1))
-            sides.append(pair)
-    corners = []
+        return np.column_stack([s_ * c - t_ * s, s_ * s + t_ * c])
+
+    side_angle, interfaces, sides = {}, [], []
     for k, phi in enumerate(phis):
-        rc = 0.5 * A / math.sin(0.5 * step)
-        u = phi + 0.5 * step
-        corners.append((rc * math.cos(u), rc * math.sin(u)))
-        if n > 2:  # for two arms the "mitre" is a line of continuous director, not an interface
-            interfaces.append(_line((0.0, 0.0), corners[-1]))
-            sides.append((f"arm{k}", f"arm{(k + 1) % n}"))
+        side_angle[f"arm{k}"] = lambda x, y, phi=phi: wrap(phi + full(to_arm(np.asarray(x, float), np.asarray(y, float), phi)[1]))
+        for name, f in pieces.items():
+            side_angle[f"arm{k}.{name}"] = (lambda x, y, phi=phi, f=f:
+                                           wrap(phi + f(to_arm(np.asarray(x, float), np.asarray(y, float), phi)[1])))
     domain = unary_union([affinity.rotate(box(0.0, -A / 2, R, A / 2), phi, origin=(0.0, 0.0), use_radians=True)
                           for phi in phis])
+    tip = np.array([[R, A / 2], [R, -A / 2]])
+    meta = {}
+    if centre == "mitre":
+        starts = {tt: (abs(tt) / math.tan(0.5 * step) if n > 2 else 0.0) for tt in (m / 2, -m / 2)}
+
+        def angle(x, y):
+            x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+            k = np.floor((np.arctan2(y, x) + 0.5 * step) / step) % n  # mitre partition = nearest arm axis
+            phi = k * step
+            return wrap(phi + full(-x * np.sin(phi) + y * np.cos(phi)))
+
+        arm_polys, corners = [], []
+        big = 4.0 * (R + A)
+        for k, phi in enumerate(phis):
+            u = np.linspace(phi - 0.5 * step, phi + 0.5 * step, 17)
+            wedge = Polygon([(0.0, 0.0)] + [(big * math.cos(v), big * math.sin(v)) for v in u])
+            arm_polys.append(affinity.rotate(box(0.0, -A / 2, R, A / 2), phi, origin=(0.0, 0.0), use_radians=True).intersection(wedge))
+            rc = 0.5 * A / math.sin(0.5 * step)
+            corners.append((rc * math.cos(phi + 0.5 * step), rc * math.sin(phi + 0.5 * step)))
+        for k in range(n if n > 2 else 0):  # for two arms the "mitre" has a continuous director: no interface
+            interfaces.append(_line((0.0, 0.0), corners[k]))
+            sides.append((f"arm{k}", f"arm{(k + 1) % n}"))
+        regions_centre = []
+        meta.update({"centre_polygon": Polygon(corners) if n > 2 else None, "centre_angle": None})
+    else:
+        t_s, th_s, mu = _arm_branch(m, a, arm_fold, samples)
+        theta_c = centre_director(phis, mu)
+        s_min = apothem if n > 2 else 0.5 * A
+        roots, arm_polys = [], []
+        for k, phi in enumerate(phis):
+            # root: tangent at beta = (theta_arm + theta_centre)/2 (mod pi/2), the branch nearest pi/2
+            c = theta_c - phi
+            c = c + math.pi * np.round((math.pi - mu - c) / math.pi)
+            beta = 0.5 * (th_s + c)
+            cot = np.cos(beta) / np.sin(beta)
+            S = np.concatenate([[0.0], np.cumsum(0.5 * (cot[1:] + cot[:-1]) * np.diff(t_s))])
+            S = S - S.min() + s_min
+            if S.max() >= R - 1e-9:
+                raise SpecError("fold.lce.span", f"got {span!r}; the square centre's curved roots reach {2 * S.max():.6g} mm across: allowed larger spans")
+            roots.append(S)
+            pts = to_xy(S, t_s, phi)
+            interfaces.append(pts)
+            sides.append(("centre", f"arm{k}"))
+            arm_polys.append(Polygon(np.vstack([pts, to_xy(tip[:, 0], tip[:, 1], phi)])))
+        starts = None
+        side_angle["centre"] = lambda x, y: np.full(np.broadcast(np.asarray(x), np.asarray(y)).shape, wrap(theta_c))
+        T = t_s
+
+        def angle(x, y):
+            x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+            k = (np.floor((np.arctan2(y, x) + 0.5 * step) / step) % n).astype(np.intp)
+            phi = k * step
+            s_ = x * np.cos(phi) + y * np.sin(phi)
+            t_ = -x * np.sin(phi) + y * np.cos(phi)
+            root = np.zeros_like(s_)
+            for j in range(n):  # the root table of the point's own arm
+                sel = k == j
+                root[sel] = np.interp(t_[sel], T, roots[j])
+            return np.where(s_ >= root, wrap(phi + full(t_)), wrap(theta_c))
+
+        centre_poly = domain.difference(unary_union(arm_polys))
+        if centre_poly.geom_type == "MultiPolygon":  # drop round-off slivers along shared edges
+            centre_poly = unary_union([g for g in centre_poly.geoms if g.area > 1e-9 * domain.area])
+        regions_centre = [("centre", centre_poly)]
+        meta.update({"centre_polygon": centre_poly, "centre_angle": theta_c})
+    regions = list(regions_centre)
+    for k, phi in enumerate(phis):
+        for name, (t0, t1) in (("minus", (-A / 2, -m / 2)), ("middle", (-m / 2, m / 2)), ("plus", (m / 2, A / 2))):
+            band = affinity.rotate(box(-R, t0, R, t1), phi, origin=(0.0, 0.0), use_radians=True)
+            regions.append((f"arm{k}.{name}", arm_polys[k].intersection(band)))
+        for tt, pair in ((m / 2, (f"arm{k}.middle", f"arm{k}.plus")), (-m / 2, (f"arm{k}.minus", f"arm{k}.middle"))):
+            s0 = starts[tt] if starts else float(np.interp(tt, t_s, roots[k]))
+            interfaces.append(_line(to_xy(np.array([s0]), np.array([tt]), phi)[0], to_xy(np.array([R]), np.array([tt]), phi)[0]))
+            sides.append(pair)
     k_out, k_in = M.arc_edges(a, lam_par, lam_perp)
     if arm_fold == "A+":
         kg, widths, stretch = (0.0, k_out), (lam_par * m, M.arc_width(a, lam_par, lam_perp)), lam_perp
     else:
         kg, widths, stretch = (0.0, k_in), (lam_perp * m, M.arc_width(a, lam_par, lam_perp)), lam_par
-    meta = {
+    meta.update({
         "pattern": "gripper", "lambdas": (lam_par, lam_perp), "arms": n, "arm_width": A, "span": 2 * R,
         "arc_width": a, "middle_width": m, "arm_fold": arm_fold, "centre": centre,
-        "centre_polygon": Polygon(corners) if n > 2 else None,
         "arm_kappa_g": (float(kg[0]), float(kg[1])), "arm_widths": (float(widths[0]), float(widths[1])),
         "arm_class": classify(*kg), "arm_interface_stretch": stretch, "folds": 2 * n,
         "sides": tuple(sides), "side_angle": side_angle,
-    }
+    })
     # several folds in one sheet: no single homogeneous ICF, so fold_* stay None (see field.py)
-    return DirectorField(domain=domain, angle=angle, interfaces=tuple(interfaces), regions=tuple(regions),
-                         meta=meta)
+    return DirectorField(domain=domain, angle=angle, interfaces=tuple(interfaces), regions=tuple(regions), meta=meta)
 
 
 def compatibility(field: DirectorField) -> list[dict]:

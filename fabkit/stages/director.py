@@ -22,7 +22,8 @@ def lce_summary(field, numeric: dict | None, compat: list[dict]) -> dict:
         # every arm carries two identical folds: report that fold (middle strip | arc strip)
         out.update({"kappa_g": list(m["arm_kappa_g"]), "widths": list(m["arm_widths"]), "class": m["arm_class"],
                     "folds": m["folds"], "arms": m["arms"], "arm_fold": m["arm_fold"], "centre": m["centre"],
-                    "middle_width": m["middle_width"], "arc_width": m["arc_width"]})
+                    "middle_width": m["middle_width"], "arc_width": m["arc_width"],
+                    "centre_angle": m["centre_angle"]})
     else:
         out.update({"kappa_g": None, "widths": None, "class": None})
     if numeric:

@@ -1,0 +1,143 @@
+"""Slicer: RK4 streamlines against the closed form, headless sign continuity, spacing control,
+pruning, ordering, layer modes, errors."""
+import math
+
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import box
+
+from fabkit.errors import SpecError
+from fabkit.lce import path_quality as pq
+from fabkit.lce import slicer
+from fabkit.lce.field import DirectorField
+from toolpath_fields import cross, strip
+
+W = 5.0
+
+
+def arc_x(y, w=W):
+    """x(y) - x(0) of the arc-pattern streamline from the psi = pi/2 edge: dx/dy = cot psi with
+    cos 2 psi = t = 2y/w - 1, so x = (w/2) [arcsin t - sqrt(1 - t^2) + pi/2]."""
+    t = 2 * np.asarray(y) / w - 1
+    return 0.5 * w * (np.arcsin(t) - np.sqrt(1 - t * t) + np.pi / 2)
+
+
+def test_trace_matches_closed_form_streamline():
+    f = strip("S+", W, 30.0)
+    poly = f.domain.buffer(-0.1)
+    shapely.prepare(poly)
+    (p,), (i0,) = slicer.trace(f, poly, np.array([[10.0, 0.0]]), 0.02, 60.0)
+    assert np.allclose(p[i0], [10.0, 0.0])
+    up = p[p[:, 1] > 0]
+    err = np.abs(np.abs(up[:, 0] - 10.0) - arc_x(up[:, 1]))
+    assert err.max() < 2e-3
+    # it ends on the inset outline (y = w - 0.1), both ways, mirrored about the interface
+    assert abs(abs(p[0, 1]) - 4.9) < 1e-3 and abs(abs(p[-1, 1]) - 4.9) < 1e-3
+    assert abs(p[0, 0] - p[-1, 0]) < 1e-3
+
+
+def test_trace_is_headless():
+    f = strip("S+")
+    flipped = DirectorField(f.domain, lambda x, y: f.angle(x, y) + np.pi * (np.floor(7 * np.asarray(x)) % 2),
+                            f.interfaces)
+    poly = f.domain.buffer(-0.1)
+    seeds = np.array([[5.0, 1.0], [12.0, -2.0]])
+    a, _ = slicer.trace(f, poly, seeds, 0.05, 60.0)
+    b, _ = slicer.trace(flipped, poly, seeds, 0.05, 60.0)
+    for u, v in zip(a, b):
+        # same curve; the orientation follows the director's sign at the seed
+        assert u.shape == v.shape and (np.allclose(u, v, atol=1e-9) or np.allclose(u, v[::-1], atol=1e-9))
+
+
+def test_closed_orbit_stops():
+    disc = shapely.Point(0, 0).buffer(3.0, 64)
+    f = DirectorField(disc, lambda x, y: np.arctan2(y, x) + np.pi / 2)
+    (p,), _ = slicer.trace(f, disc, np.array([[2.0, 0.0]]), 0.02, 100.0)
+    L = slicer.path_length(p)
+    assert abs(L - 2 * np.pi * 2.0) < 0.05
+    assert np.allclose(np.hypot(p[:, 0], p[:, 1]), 2.0, atol=1e-4)
+
+
+def _min_gap(paths, d):
+    from scipy.spatial import cKDTree
+
+    pts = [slicer.resample(p, 0.02) for p in paths]
+    lab = np.concatenate([np.full(len(q), i) for i, q in enumerate(pts)])
+    allp = np.vstack(pts)
+    tree = cKDTree(allp)
+    pairs = tree.query_pairs(d, output_type="ndarray")
+    other = pairs[lab[pairs[:, 0]] != lab[pairs[:, 1]]]
+    if len(other) == 0:
+        return d
+    return float(np.min(np.linalg.norm(allp[other[:, 0]] - allp[other[:, 1]], axis=1)))
+
+
+@pytest.mark.parametrize("steer", [0.0, 8.0])
+def test_strip_paths_follow_director_and_keep_spacing(steer):
+    f = strip("S+", W, 8.0)
+    d = 0.2
+    tp = slicer.slice_field(f, d, layers=1, steer_max_deg=steer)
+    paths = tp.layers[0]
+    q = pq.layer_quality(f, paths, d)
+    # pure streamlines cannot keep the spacing where the director splays; steering halves the overlap
+    assert q["coverage"] > 0.95 and q["overlap"] < (0.3 if steer == 0 else 0.15)
+    assert q["mean_angle_error_deg"] < (0.6 if steer == 0 else steer)
+    dl, err = pq.angle_errors(f, paths, 0.05)
+    assert np.degrees(err).max() < steer + 5.0
+    # no two different paths closer than the stop distance (raster interpolation slack)
+    assert _min_gap(paths, d) > 0.85 * 0.55 * d
+    # all centre lines inside the outline inset by half a line width, none shorter than the pruning length
+    inset = f.domain.buffer(-0.5 * d + 1e-6)
+    assert all(shapely.contains_xy(inset, p[:, 0], p[:, 1]).all() for p in paths)
+    assert min(slicer.path_length(p) for p in paths) >= 3 * d - 1e-9
+
+
+def test_uniform_field_gives_parallel_lines_at_line_width():
+    f = DirectorField(box(0, 0, 6, 3), lambda x, y: np.zeros_like(np.asarray(x + y, float)))
+    d = 0.2
+    paths = slicer.slice_field(f, d, layers=1).layers[0]
+    ys = np.sort([p[:, 1].mean() for p in paths])
+    gaps = np.diff(ys)
+    # exactly one line width apart away from the outline; never closer than the stop distance
+    assert np.allclose(gaps[3:-3], d, atol=0.005)
+    assert gaps.min() > 0.55 * d - 0.01 and gaps.max() < d + 0.01
+    q = pq.layer_quality(f, paths, d)
+    # known weakness: the last line next to the outline is placed off the inset edge (gap there)
+    assert q["coverage"] > 0.92 and q["overlap"] < 0.1 and q["mean_angle_error_deg"] < 1e-6
+
+
+def test_layer_modes_and_order():
+    f = strip("A+", W, 6.0)
+    alt = slicer.slice_field(f, 0.25, layers=3, layer_mode="alternate")
+    assert len(alt.layers) == 3
+    assert all(np.array_equal(a, b[::-1]) for a, b in zip(alt.layers[0], alt.layers[1][::-1]))
+    assert all(np.array_equal(a, b) for a, b in zip(alt.layers[0], alt.layers[2]))
+    sh = slicer.slice_field(f, 0.25, layers=2, layer_mode="shift")
+    assert not all(np.array_equal(a, b) for a, b in zip(sh.layers[0], sh.layers[1]))
+    assert pq.layer_quality(f, sh.layers[1], 0.25)["coverage"] > 0.9
+    # greedy nearest-end order never travels more than the slicer's raw order
+    raw = slicer.place_streamlines(f, slicer.SliceSettings(line_width=0.25))
+    start = np.array(f.domain.bounds[:2])
+    ordered = slicer.order_paths(raw, start)
+    assert pq.travel_length([ordered]) <= pq.travel_length([raw]) + 1e-9
+    assert sorted(len(p) for p in ordered) == sorted(len(p) for p in raw)
+
+
+def test_deterministic_and_general_domain():
+    f = cross(8.0, 24.0)
+    a = slicer.slice_field(f, 0.3, layers=1)
+    b = slicer.slice_field(f, 0.3, layers=1)
+    assert len(a.layers[0]) == len(b.layers[0])
+    assert all(np.array_equal(u, v) for u, v in zip(a.layers[0], b.layers[0]))
+    assert pq.layer_quality(f, a.layers[0], 0.3)["coverage"] > 0.9
+
+
+def test_errors():
+    f = strip("S+", 1.0, 3.0)
+    with pytest.raises(SpecError, match="layer_mode"):
+        slicer.slice_field(f, 0.2, layer_mode="zigzag")
+    with pytest.raises(SpecError, match="line_width"):
+        slicer.slice_field(f, 2.5)
+    with pytest.raises(SpecError, match="stop"):
+        slicer.slice_field(f, 0.2, stop=0.9, seed=0.5)

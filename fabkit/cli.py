@@ -3,7 +3,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+
+# one BLAS thread: the solvers are small and latency-bound; threads fighting over 2 shared cores made
+# L-BFGS-B about 10x slower here. Set before numpy loads; an explicit user setting wins.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
 
 def _parser() -> argparse.ArgumentParser:

@@ -3,4 +3,5 @@
 set -e
 cd "$(dirname "$0")/.."
 sh scripts/setup.sh
+export OPENBLAS_NUM_THREADS="${OPENBLAS_NUM_THREADS:-1}" OMP_NUM_THREADS="${OMP_NUM_THREADS:-1}"
 exec .venv/bin/python -m pytest "$@"

@@ -158,3 +158,24 @@ def test_random_admissible_folds_are_finite_and_isometric(kg1, kg2, u, w1, w2, t
         h = 60.0 / 60
         # chords of curves of curvature <= |kappa| (plus the flank's own turning) differ at O((kappa h)^2)
         assert measure.chord_isometry_error(f.flat, f.xyz) < 0.1 * (b / u * h) ** 2 + 1e-9
+
+
+def test_sampled_fold_line_gives_the_same_surface():
+    from fabkit.geometry.surface import fold_on_sampled_curve
+    kappa, tau, Ls = 0.05, 0.01, 60.0
+    s = np.linspace(0, Ls, 601)
+    pts = curves.frenet_curve(kappa, tau, s).r
+    A = fold_on_sampled_curve(pts, [0.02, -0.03], (5.0, 4.0), n=121, nv=5)
+    B = build_fold([0.02, -0.03], (5.0, 4.0), Ls, kappa, tau, n=121, nv=5)
+    assert abs(A.curve.l[-1] - Ls) < 1e-6
+    for fa, fb in zip(A.flanks, B.flanks):
+        inner = slice(10, -10)  # spline end effects
+        assert np.max(np.abs(fa.xyz[inner] - fb.xyz[inner])) < 5e-4  # cubic-spline resampling of 601 points
+        assert np.max(np.abs(fa.beta[inner] - fb.beta[inner])) < 1e-4
+
+
+def test_tiny_kappa_g_and_straight_flanks_are_finite():
+    for kg in (1e-12, -1e-12, 0.0):
+        S = build_fold([kg, 0.02], (10.0, 10.0), 50.0, 0.03, n=21, nv=3)
+        assert all(np.all(np.isfinite(f.xyz)) for f in S.flanks)
+        assert np.allclose(S.flanks[0].alpha, np.pi / 2, atol=1e-9)

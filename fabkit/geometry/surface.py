@@ -144,8 +144,27 @@ def build_fold(kappa_g_fns, widths, L: float, kappa, tau=0.0, n: int = 121, nv: 
     l = np.linspace(0.0, L, n) if l is None else np.asarray(l, float)
     kfn, tfn = _as_callable(kappa, L), _as_callable(tau, L)
     curve = frenet_curve(kappa if not callable(kappa) else kfn, tau if not callable(tau) else tfn, l)
-    k = curve.kappa
     dk = np.zeros_like(l) if not callable(kappa) else _derivative(kfn, l, L)
+    return fold_on_curve(curve, kappa_g_fns, widths, dk, nv, branch, q, planar_tol)
+
+
+def fold_on_sampled_curve(points: np.ndarray, kappa_g_fns, widths, n: int | None = None, nv: int = 9,
+                          branch: str = "paper", planar_tol: float = 1e-3) -> FoldSurface:
+    """Both flanks on a fold line given as sampled 3D points (resampled by arc length; the seam length is
+    the curve's length). kappa' comes from the resampled curvature by finite differences."""
+    from fabkit.geometry.curves import curve_from_points
+
+    curve = curve_from_points(points, n)
+    dk = np.gradient(curve.kappa, curve.l, edge_order=2)
+    return fold_on_curve(curve, kappa_g_fns, widths, dk, nv, branch, None, planar_tol)
+
+
+def fold_on_curve(curve: SpaceCurve, kappa_g_fns, widths, dk: np.ndarray, nv: int = 9, branch: str = "paper",
+                  q: np.ndarray | None = None, planar_tol: float = 1e-3) -> FoldSurface:
+    """Both flanks on a fold line with its Frenet frame (curve) and kappa'(l) (dk)."""
+    l = curve.l
+    L = float(l[-1])
+    k = curve.kappa
     kg_fns = [_as_callable(f, L) for f in kappa_g_fns]
     kgs = [np.asarray(f(l), float) for f in kg_fns]
     sign = kin.branch_sign(kgs[0], kgs[1], branch)

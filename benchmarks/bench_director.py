@@ -37,7 +37,7 @@ def timed(fn, repeat):
 
 
 def stage_times(quick: bool):
-    print("Director stage per shipped recipe (best of %d; CSV + NPY + PNG + metric check)" % (1 if quick else 3))
+    print("Director stage per shipped recipe (best of %d; CSV + NPY + PNG + metric check)" % (1 if quick else 5))
     print(f"{'recipe':14s} {'grid mm':>8s} {'points':>9s} {'stage s':>8s} {'no plot s':>9s} {'class':>6s} {'folds':>5s}")
     stage.run(StageContext(spec.load_recipe(ROOT / "recipes/lce_s_plus.yaml", ["director.grid=1"]), Path(tempfile.mkdtemp()), {}))  # warm imports
     for name in RECIPES:
@@ -45,8 +45,8 @@ def stage_times(quick: bool):
         r = spec.load_recipe(ROOT / f"recipes/{name}.yaml", over)
         rn = spec.load_recipe(ROOT / f"recipes/{name}.yaml", over + ["director.plot=false"])
         with tempfile.TemporaryDirectory() as tmp:
-            t, res = timed(lambda: stage.run(StageContext(r, Path(tmp), {})), 1 if quick else 3)
-            tn, _ = timed(lambda: stage.run(StageContext(rn, Path(tmp), {})), 1 if quick else 3)
+            t, res = timed(lambda: stage.run(StageContext(r, Path(tmp), {})), 1 if quick else 5)
+            tn, _ = timed(lambda: stage.run(StageContext(rn, Path(tmp), {})), 1 if quick else 5)
         ny, nx = res.summary["director"]["shape"]
         lce = res.summary["lce"]
         print(f"{name:14s} {r.settings('director').grid:8.3g} {nx * ny:9d} {t:8.3f} {tn:9.3f} {lce['class']:>6s} "
@@ -106,6 +106,16 @@ def kappa_errors(quick: bool):
             print(f"{mat:8s} {n:>4d} x {n:<4d} {sm.hx:7.4f} {err:12.2e} {K:11.2e} {time.perf_counter() - t0:6.2f}")
 
 
+def gripper_compatibility(quick: bool):
+    print("\nGripper interfaces (4 A+ arms, thermal): actuated length seen from both sides")
+    print(f"{'centre':8s} {'samples':>8s} {'interfaces':>10s} {'max pointwise':>14s} {'max total rel':>14s} {'build s':>8s}")
+    for centre, samples in (("mitre", 2000), ("square", 500), ("square", 2000)) + (() if quick else (("square", 8000),)):
+        t, g = timed(lambda: D.gripper(4, 12.0, 48.0, 4.0, "A+", 0.5, 1.33, centre=centre, samples=samples), 1)
+        comp = D.compatibility(g)
+        tot = max(abs(c["length"][0] - c["length"][1]) / c["length"][0] for c in comp)
+        print(f"{centre:8s} {samples:8d} {len(comp):10d} {max(c['mismatch'] for c in comp):14.2e} {tot:14.2e} {t:8.3f}")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="reduced run (a few seconds)")
@@ -114,6 +124,7 @@ def main(argv=None):
     stage_times(a.quick)
     angle_throughput(a.quick)
     kappa_errors(a.quick)
+    gripper_compatibility(a.quick)
     print(f"\ntotal {time.perf_counter() - t:.1f} s")
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import shapely
 
 from fabkit.io import field_io, plots_lce
 from fabkit.lce import director as D
@@ -58,6 +59,7 @@ def run(ctx: StageContext) -> StageResult:
         sp = st.plot_spacing or max(x1 - x0, y1 - y0) / 60.0
         px, py, ppsi, pmask = D.sample_grid(field, sp)
         X, Y = np.meshgrid(px, py)
+        pmask &= shapely.contains_xy(field.domain.buffer(-0.3 * sp), X, Y)  # keep segments inside the outline
         c = np.column_stack([X[pmask], Y[pmask]])
         dirs = np.column_stack([np.cos(ppsi[pmask]), np.sin(ppsi[pmask])])
         m = field.meta

@@ -69,11 +69,33 @@ def _part(raw: dict, key: str):
     return node
 
 
+# recipe keys naming input files whose contents a stage reads (hashed too, so an edited file is re-read)
+READS_FILES: dict[str, tuple[str, ...]] = {"gcode": ("gcode.paths",), "director": ("fold.lce.directory",)}
+
+
+def _file_digest(spec, key: str) -> str | None:
+    name = _part(dict(spec.raw), key)
+    if not name:
+        return None
+    base = Path(spec.source).parent if spec.source else Path.cwd()
+    p = Path(name) if Path(name).is_absolute() or not (base / name).exists() else base / name
+    if p.is_dir():
+        files = sorted(x for x in p.rglob("*") if x.is_file())
+    else:
+        files = [p] if p.exists() else []
+    h = hashlib.sha256()
+    for f in files:
+        h.update(str(f.relative_to(p) if p.is_dir() else f.name).encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()
+
+
 def stage_key(spec, name: str, upstream_keys: dict[str, str]) -> str:
     info = registry.STAGES[name]
     deps = {d: upstream_keys[d] for d in info.requires + info.optional if d in upstream_keys}
-    blob = json.dumps({"stage": name, "reads": {k: _part(dict(spec.raw), k) for k in READS[name]}, "deps": deps},
-                      sort_keys=True, default=str)
+    files = {k: _file_digest(spec, k) for k in READS_FILES.get(name, ())}
+    blob = json.dumps({"stage": name, "reads": {k: _part(dict(spec.raw), k) for k in READS[name]}, "deps": deps,
+                       "files": files}, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 

@@ -196,7 +196,7 @@ MATERIAL: dict[str, Field] = {
 
 LCE: dict[str, Field] = {
     "pattern": F(str, REQUIRED, choices=("S+", "S-", "A+", "A-", "gripper", "vector_slicer"), doc="director pattern"),
-    "width": F(float, 5.0, gt=0, doc="reference width of each strip, mm"),
+    "width": F(float, 5.0, gt=0, doc="reference width of each strip (gripper: of each arc strip), mm"),
     "arm_width": F(float, 12.0, gt=0, doc="gripper arm width, mm"),
     "span": F(float, 48.0, gt=0, doc="gripper span tip to tip, mm"),
     "arms": F(int, 4, lo=2, hi=12, doc="gripper arms"),

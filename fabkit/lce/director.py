@@ -193,9 +193,9 @@ def arm_profile(m: float, a: float, arm_fold: str):
     def minus(t):
         return -arc(-np.asarray(t, float) - h)
 
-    def full(t):
+    def full(t):  # minus(t) = -plus(-t): one arccos per point
         t = np.asarray(t, float)
-        return np.where(t > h, plus(t), np.where(t < -h, minus(t), mid))
+        return np.where(np.abs(t) > h, np.sign(t) * arc(np.abs(t) - h), mid)
 
     return full, {"middle": middle, "plus": plus, "minus": minus}
 
@@ -249,6 +249,7 @@ def gripper(arms: int, arm_width: float, span: float, arc_width: float, arm_fold
     full, pieces = arm_profile(m, a, arm_fold)
     step = 2 * math.pi / n
     phis = [k * step for k in range(n)]
+    cos_k, sin_k = np.cos(phis), np.sin(phis)
 
     def to_arm(x, y, phi):
         c, s = math.cos(phi), math.sin(phi)
@@ -274,8 +275,8 @@ def gripper(arms: int, arm_width: float, span: float, arc_width: float, arm_fold
         def angle(x, y):
             x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
             k = np.floor((np.arctan2(y, x) + 0.5 * step) / step) % n  # mitre partition = nearest arm axis
-            phi = k * step
-            return wrap(phi + full(-x * np.sin(phi) + y * np.cos(phi)))
+            k = k.astype(np.intp)
+            return wrap(k * step + full(-x * sin_k[k] + y * cos_k[k]))
 
         arm_polys, corners = [], []
         big = 4.0 * (R + A)
@@ -312,18 +313,18 @@ def gripper(arms: int, arm_width: float, span: float, arc_width: float, arm_fold
             arm_polys.append(Polygon(np.vstack([pts, to_xy(tip[:, 0], tip[:, 1], phi)])))
         starts = None
         side_angle["centre"] = lambda x, y: np.full(np.broadcast(np.asarray(x), np.asarray(y)).shape, wrap(theta_c))
-        T = t_s
+        # one increasing table for all roots: arm j's t shifted by 2 A j, so a single np.interp serves all
+        T = np.concatenate([t_s + 2 * A * j for j in range(n)])
+        Sall = np.concatenate(roots)
 
         def angle(x, y):
             x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
             k = (np.floor((np.arctan2(y, x) + 0.5 * step) / step) % n).astype(np.intp)
             phi = k * step
-            s_ = x * np.cos(phi) + y * np.sin(phi)
-            t_ = -x * np.sin(phi) + y * np.cos(phi)
-            root = np.zeros_like(s_)
-            for j in range(n):  # the root table of the point's own arm
-                sel = k == j
-                root[sel] = np.interp(t_[sel], T, roots[j])
+            c_, s_k = cos_k[k], sin_k[k]
+            s_ = x * c_ + y * s_k
+            t_ = -x * s_k + y * c_
+            root = np.interp(np.clip(t_, -A / 2, A / 2) + 2 * A * k, T, Sall)
             return np.where(s_ >= root, wrap(phi + full(t_)), wrap(theta_c))
 
         centre_poly = domain.difference(unary_union(arm_polys))

@@ -57,13 +57,14 @@ def angle_throughput(quick: bool):
     n = 200_000 if quick else 2_000_000
     rng = np.random.default_rng(1)
     print(f"\nDirectorField.angle throughput ({n} random points, analytic psi)")
-    print(f"{'pattern':10s} {'M evals/s':>10s}")
+    print(f"{'pattern':12s} {'M evals/s':>10s}")
     for name, f in (("S+", D.strip_fold("S+", 5.0, 30.0, 0.9, 2.4)), ("A-", D.strip_fold("A-", 5.0, 30.0, 0.9, 2.4)),
-                    ("gripper", D.gripper(4, 12.0, 48.0, 4.0, "A+", 0.5, 1.33))):
+                    ("grip mitre", D.gripper(4, 12.0, 48.0, 4.0, "A+", 0.5, 1.33, centre="mitre")),
+                    ("grip square", D.gripper(4, 12.0, 48.0, 4.0, "A+", 0.5, 1.33, centre="square"))):
         x0, y0, x1, y1 = f.domain.bounds
         p = rng.uniform((x0, y0), (x1, y1), size=(n, 2))
         t, _ = timed(lambda: f.angle(p[:, 0], p[:, 1]), 3)
-        print(f"{name:10s} {n / t / 1e6:10.1f}")
+        print(f"{name:12s} {n / t / 1e6:10.1f}")
 
 
 def kappa_errors(quick: bool):

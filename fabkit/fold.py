@@ -33,40 +33,6 @@ def _const(v: float):
     return lambda l, v=float(v): np.full(np.shape(l), v)
 
 
-def lce_arc_kappa_g(lambda_par: float, lambda_perp: float, w: float) -> tuple[float, float, float]:
-    """Actuated geodesic curvatures of the arc strip psi_c(y) = 1/2 arccos(2y/w - 1) and its actuated width.
-
-    (kappa_g_outer at the psi = pi/2 edge, kappa_g_inner at the psi = 0 edge, width). Signs follow the
-    paper (kappa_g > 0 when the curvature vector points into the strip). The width is the annulus'
-    outer minus inner radius, 1/kappa_outer + 1/kappa_inner = 2 w l_par l_perp / (l_par + l_perp); it is the
-    geodesic distance between the edges, shorter than the actuated image of a line x = const, which is
-    not radial because the actuated metric has a shear term.
-    """
-    lp, lt = lambda_par, lambda_perp
-    k_out = (lt**2 - lp**2) / (2 * w * lp * lt**2)
-    k_in = (lp**2 - lt**2) / (2 * w * lp**2 * lt)
-    return k_out, k_in, 1.0 / k_out + 1.0 / k_in
-
-
-def lce_fold(pattern: str, lambda_par: float, lambda_perp: float, w: float) -> tuple[tuple[float, float], tuple[float, float]]:
-    """(kappa_g pair, widths) of the interface of the four ICF pairings (SI sec. 4).
-
-    S+: two arc strips joined on their outer edges; S-: on their inner edges; A+ / A-: an arc strip's
-    outer / inner edge joined to a uniform strip (a straight edge, kappa_g = 0, actuated width w times the
-    stretch across it: l_par for a director across the strip (A+: psi = pi/2), l_perp for psi = 0 (A-)).
-    """
-    k_out, k_in, wa = lce_arc_kappa_g(lambda_par, lambda_perp, w)
-    if pattern == "S+":
-        return (k_out, k_out), (wa, wa)
-    if pattern == "S-":
-        return (k_in, k_in), (wa, wa)
-    if pattern == "A+":
-        return (0.0, k_out), (w * lambda_par, wa)
-    if pattern == "A-":
-        return (0.0, k_in), (w * lambda_perp, wa)
-    raise SpecError("fold.lce.pattern", f"{pattern!r} is not a single homogeneous ICF; allowed here: S+, S-, A+, A-")
-
-
 def resolve_fold(spec, director=None) -> ResolvedFold | None:
     """The fold of a recipe; for LCE recipes the actuated one (director stage result if given).
 
@@ -81,24 +47,17 @@ def resolve_fold(spec, director=None) -> ResolvedFold | None:
         uniform = fl[0].uniform and fl[1].uniform
         cls = kin.classify(k1[0], k2[0]) if uniform else kin.classify_along(k1, k2)
         return ResolvedFold((fl[0].kappa_g, fl[1].kappa_g), (fl[0].width, fl[1].width), f.length, uniform, cls, "recipe")
-    if director is not None and getattr(director, "fold_kappa_g", None) is not None:
-        kg, ws = director.fold_kappa_g, director.fold_widths
-    elif f.lce is not None and f.lce.pattern in ("S+", "S-", "A+", "A-"):
-        kg, ws = lce_fold(f.lce.pattern, *spec.lambdas(), f.lce.width)
-    else:
+    if director is None and f.lce is not None and f.lce.pattern in ("S+", "S-", "A+", "A-"):
+        from fabkit.lce.director import strip_fold  # the closed forms, without sampling a grid
+
+        director = strip_fold(f.lce.pattern, f.lce.width, f.length, *spec.lambdas())
+    if director is None or getattr(director, "fold_kappa_g", None) is None:
         return None
-    # the fold line's length after actuation: the interface edge stretches with the director there
-    L = f.length * _interface_stretch(spec, director)
+    kg, ws = director.fold_kappa_g, director.fold_widths
+    # the fold line's length after actuation: the interface stretches with the director there
+    L = f.length * float(director.meta["interface_stretch"])
     return ResolvedFold((_const(kg[0]), _const(kg[1])), (float(ws[0]), float(ws[1])), L, True,
                         kin.classify(kg[0], kg[1]), "lce")
-
-
-def _interface_stretch(spec, director) -> float:
-    """Stretch along the interface: it carries psi = pi/2 (S+, A+: stretch l_perp) or psi = 0 (S-, A-: l_par)."""
-    if director is not None and "interface_stretch" in getattr(director, "meta", {}):
-        return float(director.meta["interface_stretch"])
-    lp, lt = spec.lambdas()
-    return lt if spec.fold.lce.pattern in ("S+", "A+") else lp
 
 
 @dataclass(frozen=True)

@@ -40,11 +40,15 @@ def test_reversed_anisotropy_swaps_the_class(pattern):
 
 
 @pytest.mark.parametrize("pattern", PATTERNS)
-def test_matches_the_leads_fold_resolution(pattern):
-    fold = pytest.importorskip("fabkit.fold")
-    kg, ws = fold.lce_fold(pattern, 0.9, 2.4, 5.0)
-    f = D.strip_fold(pattern, 5.0, 30.0, 0.9, 2.4)
-    assert f.fold_kappa_g == pytest.approx(kg, rel=1e-12) and f.fold_widths == pytest.approx(ws, rel=1e-12)
+def test_fold_resolution_matches_the_sampled_metric(pattern):
+    """What every stage reports for an LCE recipe (fabkit.fold) agrees with the metric numerics."""
+    from fabkit import fold, spec
+    r = spec.build({"name": "x", "fold": {"lce": {"pattern": pattern, "width": 5.0}, "length": 30.0, "thickness": 0.4},
+                    "material": {"preset": "toluene"}, "stages": ["director"]})
+    rf = fold.resolve_fold(r)
+    num = D.strip_numeric(D.strip_fold(pattern, 5.0, 30.0, 0.9, 2.4), ny=801)
+    assert rf.kappa_g0() == pytest.approx(num["kappa_g"], rel=1e-6, abs=1e-9)
+    assert rf.fold_class == pattern
 
 
 @pytest.mark.parametrize("pattern", PATTERNS)

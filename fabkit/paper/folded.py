@@ -64,8 +64,10 @@ def _dihedral(V, faces, e):
     return out
 
 
-def crease_model(spec, pieces, tol: float) -> dict:
-    """Vertices (2D flat, 3D folded), edges with FOLD assignments, CCW faces, fold angles, seam pairs."""
+def crease_model(spec, pieces, tol: float, state=None) -> dict:
+    """Vertices (2D flat, 3D folded), edges with FOLD assignments, CCW faces, fold angles, seam pairs.
+
+    state: the resolved state when the shape stage already computed it (an equilibrium is not solved twice)."""
     from fabkit import fold as foldmod
     from fabkit.geometry.shape import fold_line
     from fabkit.geometry.surface import build_fold
@@ -74,7 +76,8 @@ def crease_model(spec, pieces, tol: float) -> dict:
     L = spec.fold.length
     # the same fold line as the shape stage: state -> kappa(l), tau(l)
     fold = foldmod.resolve_fold(spec)
-    state = foldmod.resolve_state(spec, fold, need_profile=True)
+    if state is None:
+        state = foldmod.resolve_state(spec, fold, need_profile=True)
     probe = np.linspace(0.0, L, 401)
     kappa, tau = fold_line(fold, state, spec, probe)
     kmax = float(np.max(np.abs(kappa(probe)))) if callable(kappa) else abs(float(kappa))

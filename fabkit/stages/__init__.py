@@ -20,7 +20,8 @@ class StageInfo:
 STAGES: dict[str, StageInfo] = {s.name: s for s in (
     StageInfo("shape", "fold angles, rulings and the 3D isometric surface (PLY/OBJ/STL, PNG, tables)",
               optional=("director",)),
-    StageInfo("paper", "cut-ready SVG/DXF of the flat pieces on a cutting mat, Origami Simulator SVG, FOLD, PNG"),
+    StageInfo("paper", "cut-ready SVG/DXF of the flat pieces on a cutting mat, Origami Simulator SVG, FOLD, PNG",
+              optional=("shape",)),
     StageInfo("director", "LCE director field on a grid (CSV/NPY, PNG) and the actuated geodesic curvatures"),
     StageInfo("toolpath", "director-following print paths per layer (paths.csv, Vector Slicer CSV, PNG, quality)",
               requires=("director",)),

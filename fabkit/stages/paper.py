@@ -61,7 +61,8 @@ def run(ctx: StageContext) -> StageResult:
     res = layout_many([spec], ctx.out)
     st = spec.settings("paper")
     pieces = res.data["pieces"]
-    model = crease_model(spec, pieces, st.chord_tolerance)
+    shape = ctx.upstream.get("shape")
+    model = crease_model(spec, pieces, st.chord_tolerance, shape.data.state if shape is not None else None)
     out = Path(ctx.out)
     res.files.append(write_origami_svg(out / "paper_origami_simulator.svg", model["vertices_2d"], model["edges"],
                                        model["assignment"]))

@@ -12,4 +12,4 @@ fold:
 material: {preset: thermal}
 print: {layers: 4, line_width: 0.2}
 director: {grid: 0.1}
-stages: [director, toolpath]
+stages: [director, toolpath, gcode]

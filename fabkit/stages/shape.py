@@ -55,7 +55,11 @@ def _blunted_ridge(spec, fold, state, st, out, summary) -> list[str]:
 
     k = float(state.kappa)
     a1, a2 = abs(state.alpha[0]), abs(state.alpha[1])  # ridge convention: both arccos(kg_i/|kappa|)
-    res = blunted_profile(1.0 / k, spec.fold.thickness, a1, a2, fold.widths, mu=spec.material.shear_modulus)
+    try:
+        res = blunted_profile(1.0 / k, spec.fold.thickness, a1, a2, fold.widths, mu=spec.material.shear_modulus)
+    except SpecError as exc:  # e.g. a flank lying flat (alpha = 0 or pi at the kinematic bound): no ridge to relax
+        summary["ridge"] = {"skipped": str(exc)}
+        return []
     if not res.success:
         raise SpecError("fold.thickness", f"ridge relaxation failed at t = {spec.fold.thickness:g} mm: {res.message}")
     # build_fold puts flank 1 towards -z and flank 2 towards +z for the paper branch: flip the meridian's Z

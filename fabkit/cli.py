@@ -60,6 +60,15 @@ def _load_all(paths, overrides):
 def main(argv=None) -> int:
     from fabkit.errors import SpecError
 
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["sweep"]:  # the sweep command parses its own arguments (including --help)
+        from fabkit.sweep import sweep_main
+
+        try:
+            return sweep_main(argv[1:])
+        except SpecError as exc:
+            print(f"fabkit: error: {exc}", file=sys.stderr)
+            return 2
     args = _parser().parse_args(argv)
     try:
         if args.cmd == "stages":
@@ -79,10 +88,6 @@ def main(argv=None) -> int:
             for r in _load_all(args.recipes, args.overrides):
                 print(f"ok  {r.source}  ({r.name}: {', '.join(r.stages)})")
             return 0
-        if args.cmd == "sweep":
-            from fabkit.sweep import sweep_main
-
-            return sweep_main(args.rest)
         from fabkit import runner
 
         only = _only(args.only)

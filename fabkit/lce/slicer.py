@@ -164,7 +164,9 @@ class _Raster:
         self.d = np.full((self.ny, self.nx), cutoff)
         r = int(math.ceil(cutoff / h)) + 1
         oi, oj = np.mgrid[-r: r + 1, -r: r + 1]
-        self.oi, self.oj = oi.ravel(), oj.ravel()
+        # only offsets whose cell centre can lie within the cutoff of a point in the centre cell
+        disc = np.hypot(oi, oj) <= cutoff / h + 0.75
+        self.oi, self.oj = oi[disc], oj[disc]
 
     def centres(self):
         xs = self.x0 + (np.arange(self.nx) + 0.5) * self.h
@@ -175,9 +177,11 @@ class _Raster:
         """Bilinear interpolation at points p (n, 2)."""
         fx = (p[:, 0] - self.x0) / self.h - 0.5
         fy = (p[:, 1] - self.y0) / self.h - 0.5
-        j = np.clip(np.floor(fx).astype(int), 0, self.nx - 2)
-        i = np.clip(np.floor(fy).astype(int), 0, self.ny - 2)
-        tx, ty = np.clip(fx - j, 0, 1), np.clip(fy - i, 0, 1)
+        # minimum/maximum instead of np.clip: same values, much less overhead on small arrays
+        j = np.minimum(np.maximum(np.floor(fx).astype(int), 0), self.nx - 2)
+        i = np.minimum(np.maximum(np.floor(fy).astype(int), 0), self.ny - 2)
+        tx = np.minimum(np.maximum(fx - j, 0.0), 1.0)
+        ty = np.minimum(np.maximum(fy - i, 0.0), 1.0)
         d = self.d
         return ((d[i, j] * (1 - tx) + d[i, j + 1] * tx) * (1 - ty)
                 + (d[i + 1, j] * (1 - tx) + d[i + 1, j + 1] * tx) * ty)
@@ -207,7 +211,8 @@ class _Raster:
         return steer
 
     def stamp(self, path):
-        """Lower the distances by those to the polyline (resampled finer than a cell)."""
+        """Lower the distances by those to the polyline (resampled every half cell: the distance to the
+        chord between samples is then off by at most (h/4)^2 / (2 r))."""
         q = resample(path, 0.5 * self.h)
         ci = np.floor((q[:, 1] - self.y0) / self.h).astype(int)
         cj = np.floor((q[:, 0] - self.x0) / self.h).astype(int)

@@ -58,17 +58,22 @@ def band_counts(domain, paths, line_width, grid=0.125):
     X, Y = np.meshgrid(xs, ys)
     inside = shapely.contains_xy(domain, X, Y)
     count = np.zeros(ny * nx, np.int32)
+    last = np.full(ny * nx, -1)       # last path that marked each cell: counts distinct paths without sorting
     m = int(math.ceil(r / h)) + 1
     oi, oj = np.mgrid[-m: m + 1, -m: m + 1]
-    oi, oj = oi.ravel(), oj.ravel()
-    for p in paths:
+    disc = np.hypot(oi, oj) <= r / h + 0.75   # farther offsets can never be within r
+    oi, oj = oi[disc], oj[disc]
+    for k, p in enumerate(paths):
         q = resample(np.asarray(p, float), 0.5 * h)
         ci = np.floor((q[:, 1] - y0) / h).astype(int)
         cj = np.floor((q[:, 0] - x0) / h).astype(int)
         ii, jj = ci[:, None] + oi, cj[:, None] + oj
         ok = (ii >= 0) & (ii < ny) & (jj >= 0) & (jj < nx)
         ok &= np.hypot(x0 + (jj + 0.5) * h - q[:, :1], y0 + (ii + 0.5) * h - q[:, 1:]) <= r
-        count[np.unique((ii * nx + jj)[ok])] += 1
+        flat = (ii * nx + jj)[ok]
+        flat = flat[last[flat] != k]
+        count[flat] += 1              # fancy += adds once per distinct cell
+        last[flat] = k
     return count.reshape(ny, nx), inside, h * h
 
 

@@ -99,12 +99,27 @@ def test_uniform_field_gives_parallel_lines_at_line_width():
     paths = slicer.slice_field(f, d, layers=1).layers[0]
     ys = np.sort([p[:, 1].mean() for p in paths])
     gaps = np.diff(ys)
-    # exactly one line width apart away from the outline; never closer than the stop distance
-    assert np.allclose(gaps[3:-3], d, atol=0.005)
-    assert gaps.min() > 0.55 * d - 0.01 and gaps.max() < d + 0.01
+    # straight lines; the ones next to the outline lie on its inset (edge seeds), d/2 inside
+    assert all(np.ptp(p[:, 1]) < 1e-9 for p in paths)
+    assert abs(ys[0] - 0.5 * d) < 1e-5 and abs(ys[-1] - (3 - 0.5 * d)) < 1e-5
+    # mostly one line width apart; gap filling between the two fronts leaves a few up to 1.25 d
+    assert abs(np.median(gaps) - d) < 1e-6
+    assert gaps.min() > 0.55 * d - 0.01 and gaps.max() < 1.3 * d
     q = pq.layer_quality(f, paths, d)
-    # known weakness: the last line next to the outline is placed off the inset edge (gap there)
-    assert q["coverage"] > 0.92 and q["overlap"] < 0.1 and q["mean_angle_error_deg"] < 1e-6
+    assert q["coverage"] > 0.95 and q["overlap"] < 0.05 and q["mean_angle_error_deg"] < 1e-6
+    # without edge seeds the outermost lines sit off the inset edge (a gap along the outline)
+    off = slicer.slice_field(f, d, layers=1, edge_deg=0).layers[0]
+    assert pq.layer_quality(f, off, d)["coverage"] < q["coverage"] - 0.02
+
+
+def test_edge_seeds_only_where_director_runs_along_the_outline():
+    f = DirectorField(box(0, 0, 4, 2), lambda x, y: np.full(np.shape(np.asarray(x + y, float)), np.radians(5.0)))
+    poly = f.domain.buffer(-0.1, join_style="mitre")
+    s = slicer.edge_seeds(f, poly, 0.2, np.radians(10.0))
+    # 5 deg off the long sides (kept), 85 deg off the short ones (none there)
+    assert len(s) > 0 and np.all((np.abs(s[:, 1] - 0.1) < 1e-5) | (np.abs(s[:, 1] - 1.9) < 1e-5))
+    assert shapely.contains_xy(poly, s[:, 0], s[:, 1]).all()
+    assert len(slicer.edge_seeds(f, poly, 0.2, np.radians(4.0))) == 0
 
 
 def test_layer_modes_and_order():

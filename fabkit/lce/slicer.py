@@ -55,6 +55,7 @@ class SliceSettings:
     block: float = 2.0          # at most one seed per block x block line widths per round
     interface_seeds: bool = True
     stride: int = 8             # interleaved batches of the interface seeds
+    edge_deg: float = 10.0      # seed on the inset outline where the director is within this of its tangent (0: off)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -322,6 +323,8 @@ def place_streamlines(fld, cfg: SliceSettings, initial_seeds=None):
     paths = []
 
     seeds = [] if initial_seeds is None else [np.asarray(initial_seeds, float).reshape(-1, 2)]
+    if initial_seeds is None and cfg.edge_deg > 0:
+        seeds.append(edge_seeds(fld, poly, d, math.radians(cfg.edge_deg)))
     if initial_seeds is None and cfg.interface_seeds:
         for itf in fld.interfaces:
             s = even_points(np.asarray(itf, float), d)
@@ -360,6 +363,30 @@ def place_streamlines(fld, cfg: SliceSettings, initial_seeds=None):
             ras.stamp(run)
             paths.append(run)
     return paths
+
+
+def edge_seeds(fld, poly, d, max_angle):
+    """Seeds every line width along the inset outline (nudged just inside it) where the director
+    runs within max_angle of the outline: the streamline through them is the contour-parallel
+    line next to the outline, so the printed line lies exactly along the edge."""
+    import shapely
+
+    rings = [np.asarray(r.coords) for g in shapely.get_parts(poly) for r in [g.exterior, *g.interiors]]
+    out = []
+    for ring in rings:
+        q = even_points(ring, d)
+        if len(q) < 2:
+            continue
+        # tangent of the ring at each seed from its neighbours along the ring
+        t = np.roll(q, -1, axis=0) - np.roll(q, 1, axis=0)
+        t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-300)
+        n = fld.director(q[:, 0], q[:, 1])
+        ok = np.abs(np.sum(n * t, axis=1)) >= math.cos(max_angle)
+        inward = np.column_stack([-t[:, 1], t[:, 0]])
+        inward *= np.where(_inside(poly, q + 1e-4 * inward), 1.0, -1.0)[:, None]
+        q = q + 1e-6 * inward
+        out.append(q[ok & _inside(poly, q)])
+    return np.vstack(out) if out else np.zeros((0, 2))
 
 
 def _bsample(db, ras, p):

@@ -105,6 +105,7 @@ SECTIONS: dict[str, dict[str, Field]] = {
         "seed": F(float, 0.65, gt=0, hi=2.0, doc="start paths only where the free distance is >= seed x line width"),
         "steer_max_deg": F(float, 8.0, lo=0, hi=45, doc="largest turn off the director for spacing control (0: pure streamlines)"),
         "stride": F(int, 8, lo=1, hi=64, doc="interleaved batches of interface seeds (each path steered against its neighbour)"),
+        "edge_deg": F(float, 10.0, lo=0, hi=45, doc="seed lines along the outline inset where the director is within this of the outline (0: off)"),
         "tolerance": F(float, 0.002, lo=0, hi=0.1, doc="path simplification tolerance, mm"),
         "quality_grid": F(float, 0.125, gt=0, hi=0.5, doc="raster cell of the coverage/overlap measurement, in line widths"),
         "vs_print_diameter": F(int, 20, lo=1, hi=1000, doc="pixels per line width in the Vector Slicer path CSV"),

@@ -5,7 +5,8 @@ point-to-segment distances on an offset grid, not the slicer's bookkeeping nor p
     python benchmarks/bench_toolpath.py [--quick]
 
 Prints: the figures against the targets and Vector Slicer, the whole S+ recipe time
-(director + toolpath, 4 layers), a determinism check, the other patterns, and a
+(director + toolpath, 4 layers), a determinism check, the other patterns (S-, A+, A- strips and
+the shipped gripper; full run only), and a
 runtime-against-error table over the slicer's resolution settings (step, grid, tolerance).
 """
 from __future__ import annotations
@@ -21,7 +22,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from toolpath_fields import cross, strip  # noqa: E402
+from toolpath_fields import strip  # noqa: E402
 
 from fabkit.lce import slicer  # noqa: E402
 
@@ -130,6 +131,14 @@ def recipe_time():
     return t1 - t, t2 - t1, res.summary["toolpath"]
 
 
+def gripper_field():
+    """The shipped gripper's director field (4 arms, 12 mm wide, 48 mm span, square centre)."""
+    from fabkit import spec
+    from fabkit.lce import director
+
+    return director.build(spec.load_recipe(ROOT / "recipes" / "lce_gripper.yaml"))
+
+
 def row(name, m):
     return (f"{name:<22} {m['s_layer']:7.2f} {100 * m['coverage']:8.2f} {100 * m['overlap']:8.2f} "
             f"{m['mean_err']:8.2f} {m['band_err']:8.2f} {100 * m['over10']:7.2f} {m['paths']:6d}")
@@ -165,7 +174,7 @@ def main(quick=False):
         for cls in ("S-", "A+", "A-"):
             b = (lambda x, y: np.abs(y) >= 4.0) if cls != "A+" and cls != "A-" else (lambda x, y: y >= 4.0)
             print(row(cls, measure(strip(cls), b)))
-        print(row("cross (gripper-like)", measure(cross(), None)))
+        print(row("gripper (recipe)", measure(gripper_field(), None)))
     print("\nruntime against error over the resolution settings (S+, one layer; others at defaults)")
     print(HEAD)
     grid = [("step", [0.1, 0.025]), ("grid", [0.5, 0.125]), ("tolerance", [0.0, 0.01])]

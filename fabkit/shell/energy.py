@@ -40,8 +40,10 @@ class Model:
     area: np.ndarray      # (T,) reference areas
     patch: np.ndarray     # (T, 6) patch nodes (first three = the triangle)
     W: np.ndarray         # (T, 5, 6) weights for r_x, r_y, r_xx, r_xy, r_yy at the centroid
-    psi: np.ndarray       # (T,) director angle per triangle
+    psi: np.ndarray       # (T,) director angle per triangle (headless Q-tensor average, for output)
     n_nodes: int
+    edges: np.ndarray     # (T, 3, 2) reference edge vectors v1-v0, v2-v1, v0-v2
+    edge_psi: np.ndarray  # (T, 3, nq) director angle at the Gauss points of each edge
 
 
 @dataclass
@@ -81,26 +83,28 @@ def _patches(points, tri):
     opp[a] = third[b]
     opp[b] = third[a]
     patch = np.concatenate([tri, opp.reshape(T, 3)], axis=1)
-    bad = np.flatnonzero((patch < 0).any(axis=1))
+    ok = (patch >= 0).all(axis=1)
+    pp = points[np.where(patch >= 0, patch, 0)]
+    c = points[tri].mean(axis=1)
+    V = _vander(pp, c, np.sqrt(np.abs(np.cross(pp[:, 1] - pp[:, 0], pp[:, 2] - pp[:, 0]))))
+    ok[ok] = np.linalg.cond(V[ok]) < 1e6
+    bad = np.flatnonzero(~ok)
     if len(bad):
-        # candidate nodes: all nodes of triangles touching the triangle's vertices (2-ring if needed)
+        # missing (boundary) or ill-posed (six nodes near a conic): nearest nodes that keep it well posed
         from scipy.spatial import cKDTree
 
-        tree = cKDTree(points)
-        cen = points[tri[bad]].mean(axis=1)
-        _, near = tree.query(cen, k=min(20, len(points)))
+        _, near = cKDTree(points).query(c[bad], k=min(30, len(points)))
         for i, t in enumerate(bad):
-            chosen = [int(v) for v in patch[t] if v >= 0]
-            for v in near[i]:
-                if len(chosen) == 6:
-                    break
-                if v in chosen:
-                    continue
-                trial = chosen + [int(v)]
-                if len(trial) == 6 and _cond(points, trial) > 1e4:
-                    continue
-                chosen = trial
-            patch[t] = chosen[:6]
+            chosen = [int(v) for v in tri[t]]
+            cands = [int(v) for v in patch[t, 3:] if v >= 0] + [int(v) for v in near[i]]
+            cands = list(dict.fromkeys(v for v in cands if v not in chosen))
+            while len(chosen) < 6:
+                conds = [_cond(points, chosen + [v], pad=6 - len(chosen) - 1) for v in cands]
+                good = [v for v, cd in zip(cands, conds) if cd < 1e4]
+                v = good[0] if good else cands[int(np.argmin(conds))]
+                chosen.append(v)
+                cands.remove(v)
+            patch[t] = chosen
     return patch
 
 
@@ -110,11 +114,15 @@ def _vander(pts, c, h):
     return np.stack([np.ones_like(u), u, v, u * u, u * v, v * v], axis=-1)
 
 
-def _cond(points, idx):
+def _cond(points, idx, pad: int = 0):
+    """Condition number of the quadratic fit through the nodes idx (with fewer than six nodes,
+    of the columns they can determine)."""
     p = points[idx]
     c = p[:3].mean(axis=0)
-    h = np.sqrt(np.ptp(p[:, 0]) * np.ptp(p[:, 1]) + 1e-300)
-    return np.linalg.cond(_vander(p[None], c[None], np.array([h]))[0])
+    h = np.sqrt(abs(np.cross(p[1] - p[0], p[2] - p[0])) + 1e-300)
+    V = _vander(p[None], c[None], np.array([h]))[0]
+    sv = np.linalg.svd(V, compute_uv=False)
+    return float(sv[0] / max(sv[-1], 1e-300))
 
 
 def build_model(points, tri, angle) -> Model:
@@ -142,18 +150,44 @@ def build_model(points, tri, angle) -> Model:
     W = np.stack([lin[:, :, 0], lin[:, :, 1], 2 * Vi[:, 3] / h[:, None] ** 2,
                   Vi[:, 4] / h[:, None] ** 2, 2 * Vi[:, 5] / h[:, None] ** 2], axis=1)
     psi = triangle_director(points, tri, angle)
-    return Model(tri, G, area, patch, W, psi, len(points))
+    E = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 1], p[:, 0] - p[:, 2]], axis=1)
+    start = np.stack([p[:, 0], p[:, 1], p[:, 2]], axis=1)
+    q = start[:, :, None, :] + _GAUSS_X[None, None, :, None] * E[:, :, None, :]  # (T, 3, nq, 2)
+    edge_psi = angle(q[..., 0], q[..., 1])
+    return Model(tri, G, area, patch, W, psi, len(points), E, np.asarray(edge_psi, float))
+
+
+# 4-point Gauss-Legendre rule on [0, 1] (symmetric: both triangles of an edge see the same points)
+_GX, _GW = np.polynomial.legendre.leggauss(4)
+_GAUSS_X, _GAUSS_W = 0.5 * (_GX + 1.0), 0.5 * _GW
 
 
 def target(model: Model, lam_par: float, lam_perp: float, thickness: float, mu: float) -> Target:
-    """Programmed metric abar = lpar^2 n n + lperp^2 n_perp n_perp, and the bending form."""
-    c, s = np.cos(model.psi), np.sin(model.psi)
-    n = np.stack([c, s], axis=1)
-    m = np.stack([-s, c], axis=1)
-    ab = lam_par ** 2 * n[:, :, None] * n[:, None, :] + lam_perp ** 2 * m[:, :, None] * m[:, None, :]
-    ai = n[:, :, None] * n[:, None, :] / lam_par ** 2 + m[:, :, None] * m[:, None, :] / lam_perp ** 2
-    det = np.full(len(ab), (lam_par * lam_perp) ** 2)
-    aw = model.area * lam_par * lam_perp
+    """Programmed metric abar = lpar^2 n n + lperp^2 n_perp n_perp, discretised edge by edge: each
+    edge's target length is the Gauss quadrature of the continuous metric along it (shared by the two
+    triangles of the edge), and each triangle gets the constant metric reproducing its three edge
+    lengths (Regge calculus). A per-triangle metric from an averaged director would give two
+    different lengths to a shared edge, an O(h |grad psi| (lperp^2 - lpar^2)) incompatibility that
+    the sheet can only take up by straining; edge lengths leave only the O(h^2) angle defects at
+    nodes that a flat (K = 0) target does not have."""
+    E = model.edges
+    th = np.arctan2(E[..., 1], E[..., 0])
+    dpsi = th[..., None] - model.edge_psi
+    stretch = np.sqrt(lam_par ** 2 * np.cos(dpsi) ** 2 + lam_perp ** 2 * np.sin(dpsi) ** 2) @ _GAUSS_W
+    L2 = (stretch ** 2) * np.einsum("tki,tki->tk", E, E)  # target squared lengths (T, 3)
+    A = np.stack([E[..., 0] ** 2, 2 * E[..., 0] * E[..., 1], E[..., 1] ** 2], axis=2)  # (T, 3, 3)
+    c = np.linalg.solve(A, L2[..., None])[..., 0]
+    ab = np.stack([np.stack([c[:, 0], c[:, 1]], -1), np.stack([c[:, 1], c[:, 2]], -1)], -2)
+    det = ab[:, 0, 0] * ab[:, 1, 1] - ab[:, 0, 1] ** 2
+    bad = ~((det > 0) & (ab[:, 0, 0] > 0))
+    if np.any(bad):  # a triangle too coarse for its director variation: averaged director there
+        cs_, sn_ = np.cos(model.psi[bad]), np.sin(model.psi[bad])
+        n = np.stack([cs_, sn_], 1)
+        m = np.stack([-sn_, cs_], 1)
+        ab[bad] = lam_par ** 2 * n[:, :, None] * n[:, None, :] + lam_perp ** 2 * m[:, :, None] * m[:, None, :]
+        det[bad] = (lam_par * lam_perp) ** 2
+    ai = np.stack([np.stack([ab[:, 1, 1], -ab[:, 0, 1]], -1), np.stack([-ab[:, 1, 0], ab[:, 0, 0]], -1)], -2) / det[:, None, None]
+    aw = model.area * np.sqrt(det)
     cs, cb = 0.5 * mu * thickness, mu * thickness ** 3 / 12.0
     # b = sum_c beta_c B_c with B = E11, E12 + E21, E22; tr(X^2) = beta^T K beta, tr X = m . beta
     B = np.zeros((3, 2, 2))
@@ -216,6 +250,37 @@ def energy_parts(model: Model, tg: Target, X: np.ndarray):
     return ws, wb, a, beta
 
 
+def gradient(model: Model, tg: Target, X: np.ndarray):
+    """Energy and gradient (N, 3) only (no Hessian); +inf and None if a triangle is inverted."""
+    F, a = stretch_metric(model, X)
+    d = a[:, 0, 0] * a[:, 1, 1] - a[:, 0, 1] ** 2
+    if not np.all(d > 0):
+        return np.inf, None
+    c = tg.aw * tg.cs
+    adj = np.stack([np.stack([a[:, 1, 1], -a[:, 0, 1]], -1), np.stack([-a[:, 1, 0], a[:, 0, 0]], -1)], -2)
+    tr = np.einsum("tij,tji->t", tg.ai, a)
+    Es = np.sum(c * (tr + tg.det / d - 3.0))
+    S = c[:, None, None] * (tg.ai - (tg.det / d ** 2)[:, None, None] * adj)
+    gs = 2 * np.matmul(model.G, np.matmul(F, S).transpose(0, 2, 1))  # (T, 3 nodes, 3)
+    r, N, nN, n, beta = bend_terms(model, X)
+    if not np.all(nN > 0):
+        return np.inf, None
+    Mb = np.einsum("tcd,td->tc", tg.M, beta)
+    P = (np.eye(3) - n[:, :, None] * n[:, None, :]) / nN[:, None, None]
+    wx, wy, wq = model.W[:, 0], model.W[:, 1], model.W[:, 2:]
+    # d(beta . m)/dx_k = (sum_c m_c w_ck) n + dN_k^T P q_m, with q_m = sum_c m_c q_c
+    m2 = 2 * Mb
+    qm = np.einsum("tc,tcj->tj", m2, r[:, 2:])
+    v = np.einsum("tij,tj->ti", P, qm)  # P is symmetric
+    # dN_k^T v = wx_k (v x t2)... : (-[t2]x)^T v = [t2]x v = t2 x v; ([t1]x)^T v = -t1 x v
+    gb = (np.einsum("tc,tck->tk", m2, wq)[:, :, None] * n[:, None, :]
+          + wx[:, :, None] * np.cross(r[:, 1], v)[:, None, :] - wy[:, :, None] * np.cross(r[:, 0], v)[:, None, :])
+    grad = np.zeros((model.n_nodes, 3))
+    np.add.at(grad, model.tri.ravel(), gs.reshape(-1, 3))
+    np.add.at(grad, model.patch.ravel(), gb.reshape(-1, 3))
+    return float(Es + np.einsum("tc,tc->", beta, Mb)), grad
+
+
 def derivatives(model: Model, tg: Target, X: np.ndarray, exact: bool = True):
     """Energy, gradient (N, 3) and element Hessians: stretch (T, 9, 9) and bend (T, 18, 18).
 
@@ -234,7 +299,7 @@ def derivatives(model: Model, tg: Target, X: np.ndarray, exact: bool = True):
     tr = np.einsum("tij,tji->t", tg.ai, a)
     Es = np.sum(c * (tr + tg.det / d - 3.0))
     S = c[:, None, None] * (tg.ai - (tg.det / d ** 2)[:, None, None] * adj)  # dW/da (symmetric)
-    gs = 2 * np.einsum("tji,tik,tvk->tvj", F, S, G)  # (T, 3 nodes, 3)
+    gs = 2 * np.matmul(G, np.matmul(F, S).transpose(0, 2, 1))  # (T, 3 nodes, 3)
     # material part: J^T H_W J in the components (a11, a22, a12)
     f1, f2 = F[:, :, 0], F[:, :, 1]
     J = np.empty((T, 3, 3, 3))
@@ -251,7 +316,7 @@ def derivatives(model: Model, tg: Target, X: np.ndarray, exact: bool = True):
     if not exact:  # positive part of the stress: drop compressive geometric stiffness
         ev, evec = np.linalg.eigh(S)
         Sg = np.einsum("tik,tk,tjk->tij", evec, np.maximum(ev, 0), evec)
-    Kg = 2 * np.einsum("tui,tij,tvj->tuv", G, Sg, G)
+    Kg = 2 * np.matmul(G, np.matmul(Sg, G.transpose(0, 2, 1)))
     Hs = Hs + (Kg[:, :, None, :, None] * np.eye(3)[None, None, :, None, :]).reshape(T, 9, 9)
 
     # bend
@@ -262,9 +327,9 @@ def derivatives(model: Model, tg: Target, X: np.ndarray, exact: bool = True):
     Eb = float(np.einsum("tc,tc->", beta, Mb))
     P = (np.eye(3) - n[:, :, None] * n[:, None, :]) / nN[:, None, None]
     dN = wx[:, :, None, None] * (-_skew(r[:, 1]))[:, None] + wy[:, :, None, None] * _skew(r[:, 0])[:, None]
-    dn = np.einsum("tij,tkjl->tkil", P, dN)  # (T, 6, 3 n-comp, 3 x-comp)
+    dn = np.matmul(P[:, None], dN)  # (T, 6, 3 n-comp, 3 x-comp)
     q = r[:, 2:]
-    Jb = wq[:, :, :, None] * n[:, None, None, :] + np.einsum("tkil,tci->tckl", dn, q)
+    Jb = wq[:, :, :, None] * n[:, None, None, :] + np.matmul(q[:, None], dn).transpose(0, 2, 1, 3)
     Jb = Jb.reshape(T, 3, 18)
     gb = 2 * np.einsum("tc,tck->tk", Mb, Jb).reshape(T, 6, 3)
     Hb = 2 * np.matmul(Jb.transpose(0, 2, 1), np.matmul(tg.M, Jb))
@@ -290,3 +355,28 @@ def derivatives(model: Model, tg: Target, X: np.ndarray, exact: bool = True):
     np.add.at(grad, model.tri.ravel(), gs.reshape(-1, 3))
     np.add.at(grad, model.patch.ravel(), gb.reshape(-1, 3))
     return Es + Eb, grad, Hs, Hb
+
+
+def cell_fields(model: Model, tg: Target, X: np.ndarray) -> dict:
+    """Per-triangle output fields on the deformed sheet.
+
+    director      -- unit 3D director F n / |F n| (the programmed direction, carried by the deformation)
+    director_angle -- reference director angle psi (rad)
+    strain        -- largest principal Green strain against the target, |eig(1/2 (abar^-1 a - I))|
+    mean_curvature, gaussian_curvature -- H = 1/2 tr(a^-1 b), K = det b / det a (1/mm, 1/mm^2)
+    stretch_energy, bend_energy -- densities per target area (mJ/mm^2 with mu in MPa)
+    """
+    F, a = stretch_metric(model, X)
+    nvec = np.stack([np.cos(model.psi), np.sin(model.psi)], axis=1)
+    d3 = np.einsum("tji,ti->tj", F, nvec)
+    d3 /= np.linalg.norm(d3, axis=1, keepdims=True)
+    C = np.einsum("tij,tjk->tik", tg.ai, a)
+    ev = np.linalg.eigvals(C).real  # similar to a symmetric matrix: real eigenvalues
+    strain = np.max(np.abs(0.5 * (ev - 1.0)), axis=1)
+    ws, wb, _, beta = energy_parts(model, tg, X)
+    b = np.stack([np.stack([beta[:, 0], beta[:, 1]], -1), np.stack([beta[:, 1], beta[:, 2]], -1)], -2)
+    da = a[:, 0, 0] * a[:, 1, 1] - a[:, 0, 1] ** 2
+    H = 0.5 * np.einsum("tij,tji->t", np.linalg.inv(a), b)
+    K = (b[:, 0, 0] * b[:, 1, 1] - b[:, 0, 1] ** 2) / da
+    return {"director": d3, "director_angle": model.psi.copy(), "strain": strain, "mean_curvature": H,
+            "gaussian_curvature": K, "stretch_energy": ws, "bend_energy": wb}

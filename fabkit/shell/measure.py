@@ -67,8 +67,11 @@ def _side_width(domain, p, nu, cap):
     return best
 
 
-def fold_figures(points, tri, X, chain, domain, widths=None, regions=(), trim: float = 0.2) -> dict | None:
-    """Curvature and fold angles of one interface (node chain in order along it)."""
+def fold_figures(points, tri, X, chain, sides, trim: float = 0.2) -> dict | None:
+    """Curvature and fold angles of one interface (node chain in order along it); sides = (polygon of
+    flank 1, polygon of flank 2) in the reference plane."""
+    import shapely
+
     chain = np.asarray(chain)
     if len(chain) < 5:
         return None
@@ -80,25 +83,18 @@ def fold_figures(points, tri, X, chain, domain, widths=None, regions=(), trim: f
     C = X[chain[mid]]
     centre, R, plane_n, planar_rms = fit_circle(C)
     kappa = 1.0 / R if R > 0 else 0.0
-    # reference normal to the interface at each node
+    # reference normal to the interface at each node, oriented into flank 1
     tan = np.gradient(P, s, axis=0)[mid]
     tan /= np.linalg.norm(tan, axis=1, keepdims=True)
     nu = np.column_stack([-tan[:, 1], tan[:, 0]])
     Pm = P[mid]
     diam = float(np.hypot(*(points.max(axis=0) - points.min(axis=0))))
-    side_sign = [1.0, -1.0]
-    if regions:  # flank 1 is regions[0]: orient nu so that it points into it
-        import shapely
-
-        probe = Pm[len(Pm) // 2] + 1e-3 * diam * nu[len(Pm) // 2]
-        if not shapely.contains_xy(regions[0][1], probe[0], probe[1]):
-            side_sign = [-1.0, 1.0]
     j = len(Pm) // 2
-    ws = []
-    for i in range(2):
-        w = None if widths is None else float(widths[i])
-        wref = _side_width(domain, Pm[j], side_sign[i] * nu[j], diam)
-        ws.append(wref)
+    probe = Pm[j] + 1e-4 * diam * nu[j]
+    side_sign = [1.0, -1.0] if shapely.contains_xy(sides[0], probe[0], probe[1]) else [-1.0, 1.0]
+    ws = [_side_width(sides[i], Pm[j], side_sign[i] * nu[j], diam) for i in range(2)]
+    if min(ws) <= 0:
+        return None
     # deformed tangent along the fold and principal normal (towards the circle centre)
     T3 = np.gradient(X[chain], s, axis=0)[mid]
     T3 /= np.linalg.norm(T3, axis=1, keepdims=True)

@@ -144,18 +144,25 @@ def triangulate(domain, size: float, interfaces=(), interface_size: float = 0.5,
     minx, miny, maxx, maxy = domain.bounds
     if (domain.area / size ** 2) > 2.0e6:
         raise SpecError("simulate.mesh_size", f"got {size!r}; too fine for a domain of {domain.area:.4g} mm^2")
-    rings = _rings(domain)
-    iface = [np.asarray(c, float) for c in interfaces if len(c) >= 2]
-    bsegs, isegs = _segments(rings, True), _segments(iface, False)
+    from scipy.spatial import cKDTree
+
     h_i, h_e = size * interface_size, size * edge_size
+    h0 = min(h_i, h_e, size)
+    rings = [_simplify(c, 1e-3 * h0, closed=True) for c in _rings(domain)]
+    iface = [_simplify(np.asarray(c, float), 1e-3 * h0, closed=False) for c in interfaces if len(c) >= 2]
+    bsegs, isegs = _segments(rings, True), _segments(iface, False)
+    # distances for the size field from dense samples of the curves (error <= h0 / 16)
+    btree = cKDTree(_densify(bsegs, h0 / 8))
+    itree = cKDTree(_densify(isegs, h0 / 8)) if len(isegs) else None
+    dist_b = lambda p: btree.query(p)[0]
+    dist_i = (lambda p: itree.query(p)[0]) if itree is not None else (lambda p: np.full(len(p), np.inf))
 
     def hfun(p):
         p = np.atleast_2d(p)
         h = np.full(len(p), size)
-        if len(isegs):
-            h = np.minimum(h, h_i + grading * _seg_dist(p, isegs))
-        h = np.minimum(h, h_e + grading * _seg_dist(p, bsegs))
-        return h
+        if itree is not None:
+            h = np.minimum(h, h_i + grading * dist_i(p))
+        return np.minimum(h, h_e + grading * dist_b(p))
 
     # fixed nodes: interfaces first (they win merges), then boundary rings
     ipts = [_sample_polyline(c, hfun, closed=False) for c in iface]
@@ -182,8 +189,7 @@ def triangulate(domain, size: float, interfaces=(), interface_size: float = 0.5,
     rng = np.random.default_rng(12345)
     cand = cand[rng.random(len(cand)) < (h0 / hc) ** 2]
     hc = hfun(cand)
-    dist_b = np.minimum(_seg_dist(cand, bsegs), _seg_dist(cand, isegs))
-    cand = cand[dist_b > 0.6 * hc]
+    cand = cand[np.minimum(dist_b(cand), dist_i(cand)) > 0.6 * hc]
     pts = np.vstack([fixed, cand])
 
     def keep_tris(p, tri):
@@ -215,7 +221,7 @@ def triangulate(domain, size: float, interfaces=(), interface_size: float = 0.5,
         mv = new[nfix:]
         hn = hfun(mv)
         ok = shapely.contains_xy(domain, mv[:, 0], mv[:, 1])
-        ok &= np.minimum(_seg_dist(mv, bsegs), _seg_dist(mv, isegs)) > 0.35 * hn
+        ok &= np.minimum(dist_b(mv), dist_i(mv)) > 0.35 * hn
         mv[~ok] = pts[nfix:][~ok]
         pts = new
     tri = keep_tris(pts, Delaunay(pts).simplices)
@@ -230,14 +236,35 @@ def triangulate(domain, size: float, interfaces=(), interface_size: float = 0.5,
     tri[cw] = tri[cw][:, [0, 2, 1]]
     # interface node chains, in order along each polyline
     ichains = []
+    near = np.flatnonzero(dist_i(pts) < h0 / 4)
     for c in iface:
-        segs = _segments([c], False)
-        d = _seg_dist(pts, segs)
-        idx = np.flatnonzero(d < 1e-9 * max(size, 1.0))
+        d = _seg_dist(pts[near], _segments([c], False))
+        idx = near[d < 1e-9 * max(size, 1.0)]
         s = _arclength_param(pts[idx], c)
         ichains.append(idx[np.argsort(s, kind="stable")])
-    bnd = _seg_dist(pts, bsegs) < 1e-9 * max(size, 1.0)
+    bnd = np.zeros(len(pts), bool)
+    nb = np.flatnonzero(dist_b(pts) < h0 / 4)
+    bnd[nb] = _seg_dist(pts[nb], bsegs) < 1e-9 * max(size, 1.0)
     return Mesh(pts, tri.astype(np.int64), ichains, bnd)
+
+
+def _simplify(c: np.ndarray, tol: float, closed: bool) -> np.ndarray:
+    """Drop nearly collinear points (within tol) so distance queries stay cheap."""
+    from shapely.geometry import LineString, LinearRing
+
+    g = (LinearRing(c) if closed else LineString(c)).simplify(tol, preserve_topology=False)
+    out = np.asarray(g.coords, float)
+    return out[:-1] if closed else out
+
+
+def _densify(segs: np.ndarray, step: float) -> np.ndarray:
+    """Points along segments (m, 2, 2) at spacing <= step, endpoints included."""
+    L = np.hypot(*(segs[:, 1] - segs[:, 0]).T)
+    n = np.maximum(np.ceil(L / step).astype(int), 1)
+    t = np.concatenate([np.arange(k) / k for k in n])
+    i = np.repeat(np.arange(len(segs)), n)
+    pts = segs[i, 0] + t[:, None] * (segs[i, 1] - segs[i, 0])
+    return np.vstack([pts, segs[:, 1]])
 
 
 def _arclength_param(q: np.ndarray, c: np.ndarray) -> np.ndarray:

@@ -22,6 +22,8 @@ import numpy as np
 from fabkit.shell import energy as en
 
 _DEBUG = False
+_PERT = 'crease'
+_SWITCH = 1e-2
 
 
 @dataclass
@@ -79,17 +81,25 @@ def _factor(H, shift, n):
     return lu
 
 
-def perturbation(points: np.ndarray, amplitude: float) -> np.ndarray:
+def perturbation(points: np.ndarray, amplitude: float, interfaces=()) -> np.ndarray:
+    """Out-of-plane start: a dome of height amplitude * D (D the domain diagonal), plus, when the
+    pattern has interfaces, a crease along them (z grows with the distance to the nearest interface),
+    which seeds folding rather than doming."""
     lo, hi = points.min(axis=0), points.max(axis=0)
     D = float(np.hypot(*(hi - lo)))
     rho = np.hypot(*(points - points.mean(axis=0)).T)
-    return amplitude * D * (1.0 - (2 * rho / D) ** 2)
+    z = amplitude * D * (1.0 - (2 * rho / D) ** 2)
+    if len(interfaces) and _PERT == "crease":
+        from fabkit.shell.mesh import _seg_dist, _segments
+
+        z = z + amplitude * D * _seg_dist(points, _segments(interfaces, False)) / D * 4
+    return z
 
 
 def solve(model: en.Model, lam_par: float, lam_perp: float, thickness: float, mu: float, *,
           load_steps: int = 4, tol: float = 1e-8, perturbation_amplitude: float = 1e-3,
           max_newton: int = 60, step_tol: float = 1e-3, points: np.ndarray | None = None,
-          X0: np.ndarray | None = None) -> ShellResult:
+          X0: np.ndarray | None = None, corrections: int = 2, interfaces=()) -> ShellResult:
     """Minimise stretch + bend from the flat (perturbed) sheet to the fully actuated state.
 
     points: reference node positions (N, 2). Intermediate load steps stop at max(tol, step_tol)."""
@@ -104,13 +114,13 @@ def solve(model: en.Model, lam_par: float, lam_perp: float, thickness: float, mu
     fscale = mu * thickness * h
     asm = Assembler(model)
     if X0 is None:
-        X = np.column_stack([points, perturbation(points, perturbation_amplitude)])
+        X = np.column_stack([points, perturbation(points, perturbation_amplitude, interfaces)])
     else:
         X = np.array(X0, float)
     total_it, steps = 0, []
     success, message, res, E = True, "converged", np.inf, np.inf
     tg = None
-    sigma, switch, sigma_max = 0.0, 1e-2, 1e-3
+    sigma, switch, sigma_max = 0.0, _SWITCH, 1e-3
     for k in range(1, load_steps + 1):
         s = k / load_steps
         tg = en.target(model, 1 + s * (lam_par - 1), 1 + s * (lam_perp - 1), thickness, mu)
@@ -145,12 +155,22 @@ def solve(model: en.Model, lam_par: float, lam_perp: float, thickness: float, mu
                 lu = _factor(asm.matrix(Hs, Hb, 1e-9 * scale), 0.0, asm.n)
                 p = -lu.solve(gv) if lu is not None else -gv / scale
             if not np.all(np.isfinite(p)) or gv @ p >= 0:
-                p = -gv / scale
+                p, lu = -gv / scale, None
             slope = float(gv @ p)
             _pred = slope / 2
             alpha, P = 1.0, p.reshape(-1, 3)
-            while alpha > 1e-10:  # backtracking line search (Armijo)
-                En = en.energy(model, tg, X + alpha * P)
+            while alpha > 1e-10:  # backtracking line search (Armijo) on a corrected path
+                Y = X + alpha * P
+                En = en.energy(model, tg, Y)
+                # chord corrections with the same factorisation pull the stiff (stretch) modes back
+                # after a long step along a curved soft valley; kept while they lower the energy
+                for _ in range(corrections if lu is not None and np.isfinite(En) else 0):
+                    _, gY = en.gradient(model, tg, Y)
+                    Yc = Y - lu.solve(gY.ravel()).reshape(-1, 3)
+                    Ec = en.energy(model, tg, Yc)
+                    if not Ec < En:
+                        break
+                    Y, En = Yc, Ec
                 # near convergence the decrease drops below round-off of E: accept a full step
                 if En <= E + 1e-4 * alpha * slope or (alpha == 1.0 and abs(En - E) <= 1e-13 * abs(E)):
                     break
@@ -158,7 +178,7 @@ def solve(model: en.Model, lam_par: float, lam_perp: float, thickness: float, mu
             else:
                 success, message = False, f"line search failed at stimulus {s:.3g} (residual {res:.3g})"
                 break
-            X = X + alpha * P
+            X = Y
             it += 1
             total_it += 1
             last_alpha = alpha

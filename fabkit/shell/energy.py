@@ -67,6 +67,9 @@ def triangle_director(points, tri, angle) -> np.ndarray:
     return 0.5 * np.arctan2(np.sin(2 * psi).mean(axis=1), np.cos(2 * psi).mean(axis=1))
 
 
+_COND_OK = 100.0  # condition number of the 6-node fit above which its second derivatives degrade
+
+
 def _patches(points, tri):
     """Six patch nodes per triangle: own vertices, then the opposite vertex across edge (1,2), (2,0),
     (0,1); missing ones (boundary) from the nearest nodes that keep the quadratic fit well posed."""
@@ -86,26 +89,34 @@ def _patches(points, tri):
     ok = (patch >= 0).all(axis=1)
     pp = points[np.where(patch >= 0, patch, 0)]
     c = points[tri].mean(axis=1)
-    V = _vander(pp, c, np.sqrt(np.abs(np.cross(pp[:, 1] - pp[:, 0], pp[:, 2] - pp[:, 0]))))
-    ok[ok] = np.linalg.cond(V[ok]) < 1e6
+    V = _vander(pp, c, np.sqrt(np.abs(_cross2(pp[:, 1] - pp[:, 0], pp[:, 2] - pp[:, 0]))))
+    ok[ok] = np.linalg.cond(V[ok]) < _COND_OK
     bad = np.flatnonzero(~ok)
     if len(bad):
-        # missing (boundary) or ill-posed (six nodes near a conic): nearest nodes that keep it well posed
+        # missing (boundary) or ill-posed (six nodes near a conic): add nodes greedily from the nearest
+        # ones, each time the one that keeps the fit best conditioned (errors grow with the condition)
         from scipy.spatial import cKDTree
 
-        _, near = cKDTree(points).query(c[bad], k=min(30, len(points)))
-        for i, t in enumerate(bad):
-            chosen = [int(v) for v in tri[t]]
-            cands = [int(v) for v in patch[t, 3:] if v >= 0] + [int(v) for v in near[i]]
-            cands = list(dict.fromkeys(v for v in cands if v not in chosen))
+        _, near = cKDTree(points).query(c[bad], k=min(14, len(points)))
+
+        def grow(chosen, cands):
+            chosen, cands = list(chosen), [v for v in cands if v not in chosen]
             while len(chosen) < 6:
-                conds = [_cond(points, chosen + [v], pad=6 - len(chosen) - 1) for v in cands]
-                good = [v for v, cd in zip(cands, conds) if cd < 1e4]
-                v = good[0] if good else cands[int(np.argmin(conds))]
-                chosen.append(v)
-                cands.remove(v)
-            patch[t] = chosen
+                conds = [_cond(points, chosen + [v]) for v in cands]
+                chosen.append(cands.pop(int(np.argmin(conds))))
+            return chosen, _cond(points, chosen)
+
+        for i, t in enumerate(bad):
+            base = [int(v) for v in tri[t]]
+            cands = [int(v) for v in near[i]]
+            opp_ok = [int(v) for v in patch[t, 3:] if v >= 0]
+            best = min((grow(base + opp_ok, cands), grow(base, cands)), key=lambda r: r[1])
+            patch[t] = best[0]
     return patch
+
+
+def _cross2(a, b):
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
 def _vander(pts, c, h):
@@ -119,7 +130,7 @@ def _cond(points, idx, pad: int = 0):
     of the columns they can determine)."""
     p = points[idx]
     c = p[:3].mean(axis=0)
-    h = np.sqrt(abs(np.cross(p[1] - p[0], p[2] - p[0])) + 1e-300)
+    h = np.sqrt(abs(_cross2(p[1] - p[0], p[2] - p[0])) + 1e-300)
     V = _vander(p[None], c[None], np.array([h]))[0]
     sv = np.linalg.svd(V, compute_uv=False)
     return float(sv[0] / max(sv[-1], 1e-300))

@@ -3,11 +3,14 @@
 Fold line: the deformed positions of the interface nodes (ends trimmed, where the fold relaxes)
 are fitted by a circle (best plane by SVD, then an algebraic least-squares circle): kappa = 1/R,
 with the principal normal N pointing to the circle's centre. Fold angles follow the paper's
-definition cos(alpha_i) = N . u_i with u_i the flank's unit conormal pointing away from the fold:
-u_i is measured as the chord between two points of flank i at reference distances 0.5 w_i and
-0.9 w_i from the interface (outside the blunted ridge, whose width is ~ sqrt(R t)), with its
-component along the fold tangent removed. Signed about the fold tangent, alpha_1 >= 0 (paper
-convention: alpha_2 < 0 when the flanks lie on opposite sides of N); fold angle = alpha_1 - alpha_2.
+definition cos(alpha_i) = N . u_i with u_i the flank's unit conormal pointing away from the fold.
+A homogeneous fold is a surface of revolution about the circle's axis whose flanks are cones, so
+u_i is the direction of flank i's meridian: the straight line fitted, in cylindrical coordinates
+(R, Z) about the axis, to the nodes of flank i between 0.4 w_i and 0.9 w_i from the interface
+(outside the blunted ridge, width ~ sqrt(R t)), middle part only. (Chords across the flank in the
+reference frame are not meridians: x = const lines actuate into spirals.) Signed by the side of the
+fold plane, alpha_1 >= 0 (paper convention: alpha_2 < 0 when the flanks lie on opposite sides);
+fold angle = alpha_1 - alpha_2.
 """
 from __future__ import annotations
 
@@ -83,40 +86,34 @@ def fold_figures(points, tri, X, chain, sides, trim: float = 0.2) -> dict | None
     C = X[chain[mid]]
     centre, R, plane_n, planar_rms = fit_circle(C)
     kappa = 1.0 / R if R > 0 else 0.0
-    # reference normal to the interface at each node, oriented into flank 1
-    tan = np.gradient(P, s, axis=0)[mid]
-    tan /= np.linalg.norm(tan, axis=1, keepdims=True)
-    nu = np.column_stack([-tan[:, 1], tan[:, 0]])
-    Pm = P[mid]
-    diam = float(np.hypot(*(points.max(axis=0) - points.min(axis=0))))
-    j = len(Pm) // 2
-    probe = Pm[j] + 1e-4 * diam * nu[j]
-    side_sign = [1.0, -1.0] if shapely.contains_xy(sides[0], probe[0], probe[1]) else [-1.0, 1.0]
-    ws = [_side_width(sides[i], Pm[j], side_sign[i] * nu[j], diam) for i in range(2)]
-    if min(ws) <= 0:
-        return None
-    # deformed tangent along the fold and principal normal (towards the circle centre)
-    T3 = np.gradient(X[chain], s, axis=0)[mid]
-    T3 /= np.linalg.norm(T3, axis=1, keepdims=True)
-    N = centre - C
-    N -= np.sum(N * T3, axis=1, keepdims=True) * T3
-    N /= np.linalg.norm(N, axis=1, keepdims=True)
-    thetas = []
+    # flank angles from the meridian of each flank: nodes of flank i between 0.4 w_i and 0.9 w_i from
+    # the interface (outside the blunted ridge), middle part only, in cylindrical coordinates about the
+    # fitted circle's axis; the fold's principal normal is -e_R there
+    from fabkit.shell.mesh import _arclength_param, _seg_dist, _segments
+
+    d_if = _seg_dist(points, _segments([P], False))
+    s_all = _arclength_param(points, P)
+    inner = (s_all >= trim * s[-1]) & (s_all <= (1 - trim) * s[-1])
+    rel = X - centre
+    Z = rel @ plane_n
+    Rr = np.linalg.norm(rel - Z[:, None] * plane_n, axis=1)
+    thetas, widths = [], []
     for i in range(2):
-        nn = side_sign[i] * nu
-        a = interpolate(points, tri, X, Pm + 0.5 * ws[i] * nn)
-        b = interpolate(points, tri, X, Pm + 0.9 * ws[i] * nn)
-        u = b - a
-        u -= np.sum(u * T3, axis=1, keepdims=True) * T3
-        u /= np.linalg.norm(u, axis=1, keepdims=True)
-        th = np.arctan2(np.sum(np.cross(N, u) * T3, axis=1), np.sum(N * u, axis=1))
-        thetas.append(th)
-    if np.median(thetas[0]) < 0:
+        inside = shapely.intersects_xy(sides[i], points[:, 0], points[:, 1])
+        w = float(np.max(d_if[inside])) if inside.any() else 0.0
+        sel = inside & inner & (d_if >= 0.4 * w) & (d_if <= 0.9 * w)
+        if sel.sum() < 3:
+            return None
+        q = np.column_stack([Rr[sel], Z[sel]])
+        _, _, vt = np.linalg.svd(q - q.mean(axis=0))
+        u = vt[0] * np.sign(vt[0] @ (q.mean(axis=0) - np.array([R, 0.0])))  # away from the ridge
+        thetas.append(float(np.arctan2(u[1], -u[0])))  # angle from N = -e_R, signed by the Z side
+        widths.append(w)
+    if thetas[0] < 0:
         thetas = [-thetas[0], -thetas[1]]
-    a1, a2 = float(np.median(thetas[0])), float(np.median(thetas[1]))
+    a1, a2 = thetas
     return {"kappa": kappa, "radius": R, "alpha1": a1, "alpha2": a2, "fold_angle": a1 - a2,
-            "planarity_rms": planar_rms, "nodes": int(mid.sum()),
-            "reference_widths": [float(ws[0]), float(ws[1])]}
+            "planarity_rms": planar_rms, "nodes": int(mid.sum()), "reference_widths": widths}
 
 
 def ring_ratio(points, tri, X, r1: float, r2: float, centre=(0.0, 0.0), n: int = 256) -> float:

@@ -167,7 +167,8 @@ def triangulate(domain, size: float, interfaces=(), interface_size: float = 0.5,
     # fixed nodes: interfaces first (they win merges), then boundary rings
     ipts = [_sample_polyline(c, hfun, closed=False) for c in iface]
     bpts = [_sample_polyline(c, hfun, closed=True) for c in rings]
-    fixed = np.concatenate(ipts + bpts) if ipts or bpts else np.zeros((0, 2))
+    corners = [_corners(c) for c in rings]  # sharp boundary corners first: they win every merge
+    fixed = np.concatenate(corners + ipts + bpts) if ipts or bpts else np.zeros((0, 2))
     keep = np.ones(len(fixed), bool)
     hf = hfun(fixed)
     for i in range(len(fixed)):  # drop near-duplicates (interface ends on the boundary)
@@ -197,7 +198,8 @@ def triangulate(domain, size: float, interfaces=(), interface_size: float = 0.5,
         ok = shapely.contains_xy(domain, c[:, 0], c[:, 1])
         for a, b in ((0, 1), (1, 2), (2, 0)):
             m = 0.5 * (p[tri[:, a]] + p[tri[:, b]])
-            ok &= shapely.intersects_xy(domain, m[:, 0], m[:, 1])
+            m = m + 1e-6 * (c - m)  # nudged inwards: boundary edges must not fail on round-off
+            ok &= shapely.contains_xy(domain, m[:, 0], m[:, 1])
         e1, e2 = p[tri[:, 1]] - p[tri[:, 0]], p[tri[:, 2]] - p[tri[:, 0]]
         ar = 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
         return tri[ok & (np.abs(ar) > 1e-12 * size ** 2)]
@@ -246,6 +248,14 @@ def triangulate(domain, size: float, interfaces=(), interface_size: float = 0.5,
     nb = np.flatnonzero(dist_b(pts) < h0 / 4)
     bnd[nb] = _seg_dist(pts[nb], bsegs) < 1e-9 * max(size, 1.0)
     return Mesh(pts, tri.astype(np.int64), ichains, bnd)
+
+
+def _corners(c: np.ndarray, corner_deg: float = 20.0) -> np.ndarray:
+    """Vertices of a closed ring where it turns by more than corner_deg."""
+    d = np.roll(c, -1, axis=0) - c
+    ang = np.arctan2(d[:, 1], d[:, 0])
+    turn = np.abs((ang - np.roll(ang, 1) + np.pi) % (2 * np.pi) - np.pi)
+    return c[turn > np.radians(corner_deg)]
 
 
 def _simplify(c: np.ndarray, tol: float, closed: bool) -> np.ndarray:

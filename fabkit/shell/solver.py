@@ -23,7 +23,7 @@ from fabkit.shell import energy as en
 
 _DEBUG = False
 _PERT = 'crease'
-_SWITCH = 1e-2
+_SWITCH = 1e-1
 
 
 @dataclass
@@ -127,7 +127,7 @@ def solve(model: en.Model, lam_par: float, lam_perp: float, thickness: float, mu
         goal = tol if k == load_steps else max(tol, step_tol)
         it, last_alpha, _pred = 0, 0.0, 0.0
         while True:
-            E, g, Hs, Hb = en.derivatives(model, tg, X, True)
+            E, g = en.gradient(model, tg, X)
             res = float(np.max(np.linalg.norm(g, axis=1)) / fscale)
             if _DEBUG:
                 print(f"s={s:.3f} it={it} sigma={sigma:.1e} res={res:.3e} E={E:.10e} alpha={last_alpha} pred={_pred:.3e}")
@@ -138,9 +138,10 @@ def solve(model: en.Model, lam_par: float, lam_perp: float, thickness: float, mu
                 message = f"no convergence in {max_newton} Newton iterations at stimulus {s:.3g} (residual {res:.3g})"
                 break
             gv = g.ravel()
-            scale = float(np.median(np.abs(np.einsum("tii->ti", Hs))))
             p = None
             if res < switch:  # near equilibrium: exact Hessian, shifted until positive definite
+                _, _, Hs, Hb = en.derivatives(model, tg, X, True)
+                scale = float(np.median(np.abs(np.einsum("tii->ti", Hs))))
                 H = asm.matrix(Hs, Hb, 1e-10 * scale)
                 while sigma <= sigma_max:
                     lu = _factor(H, sigma * scale, asm.n)
@@ -152,6 +153,7 @@ def solve(model: en.Model, lam_par: float, lam_perp: float, thickness: float, mu
                     sigma = 1e-9
             if p is None:  # far from equilibrium or strongly non-convex: convex Hessian
                 _, _, Hs, Hb = en.derivatives(model, tg, X, False)
+                scale = float(np.median(np.abs(np.einsum("tii->ti", Hs))))
                 lu = _factor(asm.matrix(Hs, Hb, 1e-9 * scale), 0.0, asm.n)
                 p = -lu.solve(gv) if lu is not None else -gv / scale
             if not np.all(np.isfinite(p)) or gv @ p >= 0:

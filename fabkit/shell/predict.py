@@ -36,11 +36,13 @@ def _side_polygons(field, j):
 
 def predict(field, lam_par: float, lam_perp: float, thickness: float, mu: float, *, mesh_size: float = 0.5,
             interface_size: float = 0.5, edge_size: float = 1.0, load_steps: int = 3, tol: float = 1e-6,
-            perturbation: float = 1e-2, max_newton: int = 200, thickness_scaling: str = "none") -> Prediction:
+            perturbation: float = 1e-2, max_newton: int = 200, thickness_scaling: str = "none",
+            step_tol: float = 1e-1, schedules=()) -> Prediction:
     """Actuated shape of a DirectorField (lambdas, thickness t in mm, shear modulus mu in MPa).
 
     thickness_scaling 'incompressible' uses t / (lam_par lam_perp) (volume conserved on actuation);
-    'none' takes t as the actuated thickness, as the fold theory does."""
+    'none' takes t as the actuated thickness, as the fold theory does. schedules: load-step counts
+    to try (default (load_steps,)); the converged result of lowest energy is kept."""
     if not (lam_par > 0 and lam_perp > 0):
         raise SpecError("material", f"got lambda_par={lam_par!r}, lambda_perp={lam_perp!r}; allowed > 0")
     if not (0 < abs(perturbation) <= 1):
@@ -50,9 +52,15 @@ def predict(field, lam_par: float, lam_perp: float, thickness: float, mu: float,
     m = meshmod.triangulate(field.domain, mesh_size, field.interfaces, interface_size=interface_size,
                             edge_size=edge_size)
     model = en.build_model(m.points, m.triangles, field.angle)
-    res = solver.solve(model, lam_par, lam_perp, t, mu, load_steps=load_steps, tol=tol,
-                       perturbation_amplitude=perturbation, max_newton=max_newton, points=m.points,
-                       interfaces=[m.points[c] for c in m.interfaces if len(c) >= 2])
+    # thin sheets with folds are multistable (the fold line can roll up more or less): each load
+    # schedule is one deterministic continuation path; the lowest-energy converged end state wins
+    res = None
+    for steps in (schedules or (load_steps,)):
+        r = solver.solve(model, lam_par, lam_perp, t, mu, load_steps=int(steps), tol=tol,
+                         perturbation_amplitude=perturbation, max_newton=max_newton, step_tol=step_tol,
+                         points=m.points, interfaces=[m.points[c] for c in m.interfaces if len(c) >= 2])
+        if res is None or (r.success, -r.energy) > (res.success, -res.energy):
+            res = r
     fields = en.cell_fields(model, res.target, res.X)
     folds = []
     for j, chain in enumerate(m.interfaces):

@@ -98,7 +98,7 @@ def perturbation(points: np.ndarray, amplitude: float, interfaces=()) -> np.ndar
 
 def solve(model: en.Model, lam_par: float, lam_perp: float, thickness: float, mu: float, *,
           load_steps: int = 4, tol: float = 1e-8, perturbation_amplitude: float = 1e-3,
-          max_newton: int = 60, step_tol: float = 1e-3, points: np.ndarray | None = None,
+          max_newton: int = 200, step_tol: float = 1e-1, points: np.ndarray | None = None,
           X0: np.ndarray | None = None, corrections: int = 2, interfaces=()) -> ShellResult:
     """Minimise stretch + bend from the flat (perturbed) sheet to the fully actuated state.
 
@@ -143,14 +143,14 @@ def solve(model: en.Model, lam_par: float, lam_perp: float, thickness: float, mu
                 _, _, Hs, Hb = en.derivatives(model, tg, X, True)
                 scale = float(np.median(np.abs(np.einsum("tii->ti", Hs))))
                 H = asm.matrix(Hs, Hb, 1e-10 * scale)
-                while sigma <= sigma_max:
+                for _ in range(2):  # at most two shifts, then the convex Hessian (factorisations cost)
                     lu = _factor(H, sigma * scale, asm.n)
                     if lu is not None:
                         p = -lu.solve(gv)
                         break
-                    sigma = max(10.0 * sigma, 1e-9)
+                    sigma = min(max(100.0 * sigma, 1e-6), sigma_max)
                 if p is None:
-                    sigma = 1e-9
+                    sigma = 1e-6
             if p is None:  # far from equilibrium or strongly non-convex: convex Hessian
                 _, _, Hs, Hb = en.derivatives(model, tg, X, False)
                 scale = float(np.median(np.abs(np.einsum("tii->ti", Hs))))

@@ -38,8 +38,8 @@ def run(ctx: StageContext) -> StageResult:
     t0 = time.perf_counter()
     pred = predict(field, lp, lt, spec.fold.thickness, mu, mesh_size=st.mesh_size,
                    interface_size=st.interface_refine, edge_size=st.edge_refine, load_steps=st.load_steps,
-                   tol=st.tol, perturbation=st.perturbation, max_newton=st.max_newton,
-                   thickness_scaling=st.thickness_scaling)
+                   tol=st.tol, step_tol=st.step_tol, perturbation=st.perturbation, max_newton=st.max_newton,
+                   thickness_scaling=st.thickness_scaling, schedules=tuple(st.schedules))
     seconds = time.perf_counter() - t0
     res, m = pred.result, pred.mesh
     X, tri = res.X, m.triangles

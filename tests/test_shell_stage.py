@@ -1,0 +1,70 @@
+"""simulate stage: files (VTK readable, PLY), summary keys, determinism, bad settings."""
+import json
+
+import numpy as np
+import pytest
+
+from fabkit import spec as S
+from fabkit.errors import SpecError
+from fabkit.io.mesh import read_ply
+from fabkit.io.vtk import read_vtk, write_vtk
+from fabkit.stages import director, simulate
+from fabkit.stages.base import StageContext
+
+
+def _recipe(**sim):
+    return S.build({"name": "sim", "fold": {"lce": {"pattern": "A+", "width": 3.0}, "length": 8.0, "thickness": 0.3},
+                    "material": {"preset": "toluene"}, "stages": ["director", "simulate"],
+                    "simulate": {"mesh_size": 0.8, **sim}})
+
+
+def _run(r, out):
+    d = director.run(StageContext(r, out, {}))
+    return simulate.run(StageContext(r, out, {"director": d}))
+
+
+def test_stage_outputs_and_determinism(tmp_path):
+    r = _recipe()
+    a = _run(r, tmp_path / "a")
+    b = _run(r, tmp_path / "b")
+    assert set(a.files) == {"shell.vtk", "shell.ply", "shell.obj", "shell.png"}
+    s = a.summary["simulate"]
+    for k in ("triangles", "newton_iterations", "residual", "energy", "seconds", "folds", "theory"):
+        assert k in s
+    assert s["success"] and s["residual"] <= 1e-6
+    json.dumps(a.summary)  # JSON-ready
+    fold = s["folds"][0]
+    assert fold["sides"] == ["flank1", "flank2"]
+    assert 0.5 < fold["kappa"] / s["theory"]["kappa"] < 1.5
+    for f in ("shell.vtk", "shell.ply", "shell.obj"):  # byte-identical on a second run
+        assert (tmp_path / "a" / f).read_bytes() == (tmp_path / "b" / f).read_bytes()
+    v = read_vtk(tmp_path / "a" / "shell.vtk")
+    assert v["faces"].shape == (s["triangles"], 3)
+    assert np.allclose(v["points"], a.data.result.X, rtol=1e-8, atol=1e-8)
+    for name in ("director", "strain", "mean_curvature", "gaussian_curvature", "director_angle"):
+        assert len(v["cell"][name]) == s["triangles"]
+    assert np.allclose(np.linalg.norm(v["cell"]["director"], axis=1), 1.0, atol=1e-6)
+    assert v["point"]["reference"].shape == (s["nodes"], 3)
+    pv, pf = read_ply(tmp_path / "a" / "shell.ply")
+    assert np.array_equal(pf, v["faces"]) and np.allclose(pv, v["points"], atol=1e-6)
+
+
+def test_perturbation_sign_picks_the_branch(tmp_path):
+    up = _run(_recipe(perturbation=0.02, formats=[], plot=False), tmp_path / "u").data
+    dn = _run(_recipe(perturbation=-0.02, formats=[], plot=False), tmp_path / "d").data
+    assert up.result.energy == pytest.approx(dn.result.energy, rel=1e-6)  # mirror images
+    assert np.allclose(up.result.X[:, 2] - up.result.X[0, 2], -(dn.result.X[:, 2] - dn.result.X[0, 2]), atol=1e-5)
+
+
+def test_bad_settings_and_writer_guards(tmp_path):
+    with pytest.raises(SpecError, match="simulate.mesh_size"):
+        _recipe(mesh_size=-1.0)
+    with pytest.raises(SpecError, match="simulate.thickness_scaling"):
+        _recipe(thickness_scaling="squashed")
+    with pytest.raises(SpecError, match="simulate.perturbation"):
+        _run(_recipe(perturbation=0.0), tmp_path)
+    r = _recipe()
+    with pytest.raises(SpecError, match="stages"):
+        simulate.run(StageContext(r, tmp_path, {}))
+    with pytest.raises(ValueError, match="non-finite"):
+        write_vtk(tmp_path / "x.vtk", np.array([[0, 0, 0], [1, 0, 0], [0, np.nan, 0]]), np.array([[0, 1, 2]]))

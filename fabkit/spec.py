@@ -175,6 +175,9 @@ SECTIONS: dict[str, dict[str, Field]] = {
         "edge_refine": F(float, 1.0, gt=0, hi=1, doc="edge length on the free edges, as a fraction of mesh_size"),
         "load_steps": F(int, 3, lo=1, hi=1000, doc="stimulus steps from 0 to 1"),
         "tol": F(float, 1e-6, gt=0, hi=1.0, doc="force tolerance: max nodal force / (mu t h)"),
+        "step_tol": F(float, 1e-1, gt=0, hi=10.0, doc="force tolerance of the intermediate load steps"),
+        "schedules": F("ints", [], lo=1, hi=1000, doc="load-step counts to try in turn, keeping the lowest-energy "
+                                                         "result (multistable folds); empty = [load_steps]"),
         "perturbation": F(float, 1e-2, doc="signed out-of-plane start amplitude, fraction of the domain diagonal (sign picks up/down)"),
         "max_newton": F(int, 200, lo=1, hi=10000, doc="Newton iterations per load step"),
         "thickness_scaling": F(str, "none", choices=("none", "incompressible"),

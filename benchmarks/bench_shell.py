@@ -1,0 +1,136 @@
+"""Shell predictor benchmark: run times (targets: S+ 30 x 10 mm at ~2 000 triangles <= 5 s, gripper
+at ~5 000 triangles <= 20 s on 2 cores), validation against closed forms, thickness scaling and
+mesh convergence with the observed order.
+
+    python benchmarks/bench_shell.py            # full tables (a few minutes)
+    python benchmarks/bench_shell.py --quick    # reduced version (seconds)
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+from shell_patterns import disc, gripper, strip  # noqa: E402
+
+from fabkit.mechanics.equilibrium import homogeneous  # noqa: E402
+from fabkit.shell import measure  # noqa: E402
+from fabkit.shell.predict import predict  # noqa: E402
+
+TOLUENE, THERMAL = (0.9, 2.4), (0.5, 1.33)
+
+
+def timed(f, *a, **k):
+    t0 = time.perf_counter()
+    p = f(*a, **k)
+    return p, time.perf_counter() - t0
+
+
+def theory(f, t):
+    th = homogeneous(*f.fold_kappa_g, *f.fold_widths, "lce", t, {"shear_modulus": 1.0})
+    return float(np.ravel(th.kappa)[0]), float(np.ravel(th.alpha[0])[0]), float(np.ravel(th.alpha[1])[0])
+
+
+def speed(quick):
+    print("\n## Run times (predict: mesh + solve + measure; 2 cores shared)")
+    print(f"{'case':34s} {'triangles':>9s} {'newton':>6s} {'residual':>9s} {'seconds':>8s} {'target':>7s}")
+    cases = [("S+ 30x10 mm, toluene, t=0.4", strip("S+", *TOLUENE, 5.0, 30.0), TOLUENE, 1.2 if quick else 0.62, 5.0),
+             ("gripper 4 arms, thermal, t=0.4", gripper(*THERMAL), THERMAL, 2.0 if quick else 0.8, 20.0)]
+    for name, f, lam, h, target in cases:
+        p, s = timed(predict, f, *lam, 0.4, 1.0, mesh_size=h)
+        r = p.result
+        print(f"{name:34s} {len(p.mesh.triangles):9d} {r.newton_iterations:6d} {r.residual:9.1e} {s:8.2f} "
+              f"{'<= %g' % target if not quick else '-':>7s}")
+        if name.startswith("gripper"):
+            k = [fo["kappa"] for fo in p.folds if fo is not None]
+            print(f"{'':34s} arm folds: {len(k)}, fold-line kappa {np.mean(k):.4f} +- {np.std(k):.1e} /mm")
+
+
+def cones(quick):
+    print("\n## +1 defect discs (default mesh 0.5 mm, t = 0.1 mm, mu = 1)")
+    print(f"{'pattern':10s} {'lambdas':>10s} {'R':>4s} {'measured':>9s} {'closed form':>11s} {'error':>8s} {'tol':>5s}")
+    rows = [("azimuthal", (0.9, 1.3), 4.0), ("radial", (0.9, 1.3), 6.0)]
+    if not quick:
+        rows += [("azimuthal", TOLUENE, 6.0), ("azimuthal", THERMAL, 6.0)]
+    for kind, lam, R in rows:
+        p = predict(disc(kind, R), *lam, 0.1, 1.0, mesh_size=0.5)
+        q = measure.ring_ratio(p.mesh.points, p.mesh.triangles, p.result.X, 0.3 * R, 0.75 * R)
+        if kind == "azimuthal":  # sin(half-angle)
+            m, c, tol = q, lam[0] / lam[1], "1 %"
+        else:  # angle excess
+            m, c, tol = 2 * np.pi * (q - 1), 2 * np.pi * (lam[1] / lam[0] - 1), "2 %"
+        print(f"{kind:10s} {lam[0]:4g}/{lam[1]:<5g} {R:4g} {m:9.4f} {c:11.4f} {m / c - 1:+8.2%} {tol:>5s}")
+
+
+def strips(quick):
+    print("\n## Homogeneous ICF strips vs the 1D LCE theory (w = 5 mm, L = 15 mm, toluene, t = 0.4 mm)")
+    print(f"{'class':5s} {'kappa sim':>9s} {'theory':>7s} {'err':>7s} {'a1 sim':>7s} {'theory':>7s} {'a2 sim':>7s} "
+          f"{'theory':>7s} {'fold sim':>8s} {'theory':>7s}")
+    h = 1.0 if quick else 0.5
+    for cls in (("S+",) if quick else ("S+", "S-", "A+", "A-")):
+        f = strip(cls, *TOLUENE, 5.0, 15.0)
+        p = predict(f, *TOLUENE, 0.4, 1.0, mesh_size=h)
+        fo = p.folds[0]
+        k, a1, a2 = theory(f, 0.4)
+        print(f"{cls:5s} {fo['kappa']:9.4f} {k:7.4f} {fo['kappa'] / k - 1:+7.1%} {fo['alpha1']:7.3f} {a1:7.3f} "
+              f"{fo['alpha2']:7.3f} {a2:7.3f} {fo['fold_angle']:8.3f} {a1 - a2:7.3f}")
+    print("(A-: the closed form is clipped at the kinematic bound, flank 2 folded flat: alpha2 = -pi ~ +pi)")
+
+
+def thickness(quick):
+    print("\n## Thickness scaling kappa ~ t^(-1/7) (S+, lambdas 0.9/1.5, w = 5 mm, L = 15 mm, schedules 1 and 3 steps)")
+    print(f"{'t (mm)':>7s} {'kappa sim':>9s} {'theory':>7s} {'err':>7s} {'local exponent':>15s}")
+    f = strip("S+", 0.9, 1.5, 5.0, 15.0)
+    ts = (0.126, 0.4) if quick else (0.04, 0.126, 0.4)
+    prev = None
+    for t in ts:
+        p = predict(f, 0.9, 1.5, t, 1.0, mesh_size=0.8 if quick else 0.5, interface_size=0.3, schedules=(1, 3))
+        k = p.folds[0]["kappa"]
+        kt = theory(f, t)[0]
+        ex = "" if prev is None else f"{np.log(k / prev[1]) / np.log(t / prev[0]):+15.3f}"
+        print(f"{t:7.3f} {k:9.4f} {kt:7.4f} {k / kt - 1:+7.1%} {ex:>15s}")
+        prev = (t, k)
+    print(f"(theory exponent {-1 / 7:+.3f}; the closed form is asymptotic in t / R)")
+
+
+def convergence(quick):
+    print("\n## Mesh convergence (S+ as above, t = 0.4; cone 0.9/1.3, R = 4; sizes in ratio sqrt 2)")
+    hs = (1.0, 0.707, 0.5) if not quick else (1.4, 1.0, 0.707)
+    rows = []
+    f = strip("S+", *TOLUENE, 5.0, 15.0)
+    for h in hs:
+        p = predict(f, *TOLUENE, 0.4, 1.0, mesh_size=h)
+        c = predict(disc("azimuthal", 4.0), 0.9, 1.3, 0.1, 1.0, mesh_size=h)
+        q = measure.ring_ratio(c.mesh.points, c.mesh.triangles, c.result.X, 1.2, 3.0)
+        rows.append((h, len(p.mesh.triangles), p.folds[0]["kappa"], p.folds[0]["fold_angle"], len(c.mesh.triangles), q))
+    print(f"{'h (mm)':>7s} {'tris':>6s} {'S+ kappa':>9s} {'fold angle':>10s} {'cone tris':>9s} {'sin phi':>8s}")
+    for r in rows:
+        print(f"{r[0]:7.3f} {r[1]:6d} {r[2]:9.5f} {r[3]:10.5f} {r[4]:9d} {r[5]:8.5f}")
+    rr = hs[0] / hs[1]
+    for j, name in ((2, "S+ kappa"), (3, "fold angle"), (5, "sin phi")):
+        d1, d2 = rows[0][j] - rows[1][j], rows[1][j] - rows[2][j]
+        order = np.log(abs(d1 / d2)) / np.log(rr) if d2 != 0 and d1 != 0 else float("nan")
+        print(f"observed order ({name}): {order:.2f}   (differences {d1:+.2e}, {d2:+.2e})")
+    print(f"(sin phi closed form {0.9 / 1.3:.5f})")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="reduced version (a few seconds)")
+    a = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    speed(a.quick)
+    cones(a.quick)
+    strips(a.quick)
+    thickness(a.quick)
+    convergence(a.quick)
+    print(f"\ntotal {time.perf_counter() - t0:.1f} s")
+
+
+if __name__ == "__main__":
+    main()

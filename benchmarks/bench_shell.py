@@ -100,7 +100,7 @@ def thickness(quick):
 
 def convergence(quick):
     print("\n## Mesh convergence (S+ as above, t = 0.4; cone 0.9/1.3, R = 4; sizes in ratio sqrt 2)")
-    hs = (1.0, 0.707, 0.5) if not quick else (1.4, 1.0, 0.707)
+    hs = (0.707, 0.5, 0.354) if not quick else (1.4, 1.0, 0.707)
     rows = []
     f = strip("S+", *TOLUENE, 5.0, 15.0)
     for h in hs:
@@ -114,8 +114,13 @@ def convergence(quick):
     rr = hs[0] / hs[1]
     for j, name in ((2, "S+ kappa"), (3, "fold angle"), (5, "sin phi")):
         d1, d2 = rows[0][j] - rows[1][j], rows[1][j] - rows[2][j]
-        order = np.log(abs(d1 / d2)) / np.log(rr) if d2 != 0 and d1 != 0 else float("nan")
-        print(f"observed order ({name}): {order:.2f}   (differences {d1:+.2e}, {d2:+.2e})")
+        if d1 * d2 > 0:
+            order = np.log(d1 / d2) / np.log(rr)
+            extra = rows[2][j] - d2 / (rr ** order - 1)  # Richardson
+            print(f"observed order ({name}): {order:.2f}   (differences {d1:+.2e}, {d2:+.2e}; extrapolated {extra:.5f})")
+        else:
+            print(f"observed order ({name}): n/a, differences change sign ({d1:+.2e}, {d2:+.2e}): "
+                  f"converged to ~{abs(d2):.0e}")
     print(f"(sin phi closed form {0.9 / 1.3:.5f})")
 
 

@@ -54,22 +54,6 @@ def fit_circle(C: np.ndarray):
     return c0 + uc * e1 + vc * e2, R, nrm, float(np.sqrt(np.mean(((C - c0) @ nrm) ** 2)))
 
 
-def _side_width(domain, p, nu, cap):
-    """Reference distance from p along nu to the domain boundary (first exit)."""
-    from shapely.geometry import LineString, Point
-
-    seg = LineString([p, p + cap * nu])
-    inter = domain.intersection(seg)
-    if inter.is_empty:
-        return 0.0
-    geoms = getattr(inter, "geoms", [inter])
-    best = 0.0
-    for g in geoms:  # the piece starting at p
-        if g.distance(Point(p)) < 1e-9 * max(cap, 1.0):
-            best = max(best, g.length)
-    return best
-
-
 def fold_figures(points, tri, X, chain, sides, trim: float = 0.2) -> dict | None:
     """Curvature and fold angles of one interface (node chain in order along it); sides = (polygon of
     flank 1, polygon of flank 2) in the reference plane."""

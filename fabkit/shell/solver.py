@@ -2,15 +2,20 @@
 
 Per load step s the target stretches are 1 + s (lambda - 1). Each Newton iteration assembles the
 element Hessians into a scipy.sparse CSR matrix with a pattern computed once (np.bincount onto the
-fixed nonzeros), solves it with a sparse direct LU (SuperLU, symmetric ordering) and backtracks on
-the energy (Armijo). Far from equilibrium -- in particular near flat, where the compressed sheet is
-at a saddle -- the Hessian is regularised to its convex part (compressive geometric stiffness
-dropped, Gauss-Newton bend), which makes every step a descent step; once a full step is taken and
-the residual is small the exact Hessian is used for quadratic convergence. A deterministic dome
-perturbation z = p D (1 - (2 rho / D)^2) (D the domain diagonal, rho the distance to the centroid)
-breaks the up/down symmetry; its sign is the recipe's choice. No dynamics.
+fixed nonzeros) and solves it with a sparse direct LU (SuperLU, symmetric ordering, diagonal pivots).
+Far from equilibrium -- in particular near flat, where the compressed sheet sits at a saddle -- the
+Hessian is regularised to its convex part (compressive geometric stiffness dropped, Gauss-Newton
+bend: positive semi-definite, so every step descends). Below `switch` the exact Hessian is used,
+shifted by sigma * I until the LU pivots show it positive definite (Sylvester's law of inertia on
+L D L^T), which gives quadratic convergence at the end. Backtracking (Armijo) line search on the
+energy; each trial point is corrected by up to `corrections` chord steps with the same LU, which pull
+back the stiff stretch modes a long step along a curved soft valley (rolling of the fold) excites.
+The start is flat plus a deterministic out-of-plane perturbation (a dome, and a crease along the
+interfaces) whose sign -- up or down -- is the recipe's choice; the solve is exactly mirror
+symmetric in it. No dynamics.
 
 Residual: max nodal force / (mu t h), h the mean reference edge length (dimensionless, like a strain).
+Intermediate load steps stop at `step_tol`, the last at `tol`.
 """
 from __future__ import annotations
 
@@ -20,10 +25,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fabkit.shell import energy as en
-
-_DEBUG = False
-_PERT = 'crease'
-_SWITCH = 1e-1
 
 
 @dataclass
@@ -82,29 +83,27 @@ def _factor(H, shift, n):
 
 
 def perturbation(points: np.ndarray, amplitude: float, interfaces=()) -> np.ndarray:
-    """Out-of-plane start: a dome of height amplitude * D (D the domain diagonal), plus, when the
-    pattern has interfaces, a crease along them (z grows with the distance to the nearest interface),
-    which seeds folding rather than doming."""
+    """Out-of-plane start z = A (D (1 - (2 rho / D)^2) + 4 d): a dome of height A D (D the domain
+    diagonal, rho the distance to the centroid) plus, when the pattern has interfaces, a crease
+    growing with the distance d to the nearest interface, which seeds folding rather than doming."""
     lo, hi = points.min(axis=0), points.max(axis=0)
     D = float(np.hypot(*(hi - lo)))
     rho = np.hypot(*(points - points.mean(axis=0)).T)
-    z = amplitude * D * (1.0 - (2 * rho / D) ** 2)
-    if len(interfaces) and _PERT == "crease":
+    z = D * (1.0 - (2 * rho / D) ** 2)
+    if len(interfaces):
         from fabkit.shell.mesh import _seg_dist, _segments
 
-        z = z + amplitude * D * _seg_dist(points, _segments(interfaces, False)) / D * 4
-    return z
+        z = z + 4.0 * _seg_dist(points, _segments(interfaces, False))
+    return amplitude * z
 
 
 def solve(model: en.Model, lam_par: float, lam_perp: float, thickness: float, mu: float, *,
-          load_steps: int = 4, tol: float = 1e-8, perturbation_amplitude: float = 1e-3,
+          load_steps: int = 3, tol: float = 1e-6, perturbation_amplitude: float = 1e-2,
           max_newton: int = 200, step_tol: float = 1e-1, points: np.ndarray | None = None,
-          X0: np.ndarray | None = None, corrections: int = 2, interfaces=()) -> ShellResult:
-    """Minimise stretch + bend from the flat (perturbed) sheet to the fully actuated state.
+          X0: np.ndarray | None = None, corrections: int = 2, interfaces=(), switch: float = 0.1) -> ShellResult:
+    """Minimise stretch + bend from the flat (perturbed) sheet, or X0, to the fully actuated state.
 
-    points: reference node positions (N, 2). Intermediate load steps stop at max(tol, step_tol)."""
-    from scipy.sparse.linalg import splu
-
+    points: reference node positions (N, 2); interfaces: polylines for the crease perturbation."""
     t0 = time.perf_counter()
     if points is None:
         raise ValueError("points (reference node positions) are required")
@@ -120,17 +119,15 @@ def solve(model: en.Model, lam_par: float, lam_perp: float, thickness: float, mu
     total_it, steps = 0, []
     success, message, res, E = True, "converged", np.inf, np.inf
     tg = None
-    sigma, switch, sigma_max = 0.0, _SWITCH, 1e-3
+    sigma, sigma_max = 0.0, 1e-3
     for k in range(1, load_steps + 1):
         s = k / load_steps
         tg = en.target(model, 1 + s * (lam_par - 1), 1 + s * (lam_perp - 1), thickness, mu)
         goal = tol if k == load_steps else max(tol, step_tol)
-        it, last_alpha, _pred = 0, 0.0, 0.0
+        it = 0
         while True:
             E, g = en.gradient(model, tg, X)
             res = float(np.max(np.linalg.norm(g, axis=1)) / fscale)
-            if _DEBUG:
-                print(f"s={s:.3f} it={it} sigma={sigma:.1e} res={res:.3e} E={E:.10e} alpha={last_alpha} pred={_pred:.3e}")
             if res <= goal:
                 break
             if it >= max_newton:
@@ -159,7 +156,6 @@ def solve(model: en.Model, lam_par: float, lam_perp: float, thickness: float, mu
             if not np.all(np.isfinite(p)) or gv @ p >= 0:
                 p, lu = -gv / scale, None
             slope = float(gv @ p)
-            _pred = slope / 2
             alpha, P = 1.0, p.reshape(-1, 3)
             while alpha > 1e-10:  # backtracking line search (Armijo) on a corrected path
                 Y = X + alpha * P
@@ -183,7 +179,6 @@ def solve(model: en.Model, lam_par: float, lam_perp: float, thickness: float, mu
             X = Y
             it += 1
             total_it += 1
-            last_alpha = alpha
             # trust the exact model more after a full step
             sigma = (0.0 if sigma <= 1e-9 else 0.1 * sigma) if alpha == 1.0 else sigma
         steps.append((s, it, res, E))

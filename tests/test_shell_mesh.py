@@ -55,3 +55,17 @@ def test_deterministic_and_bad_size():
         triangulate(box(0, 0, 1, 1), 0.0)
     with pytest.raises(SpecError, match="simulate.mesh_size"):
         triangulate(box(0, 0, 1000, 1000), 1e-3)
+
+
+def test_pixel_mask_outline_is_meshed_at_the_mesh_size():
+    """A Vector Slicer mask (union of pixel squares, 0.022 mm) is a staircase MultiPolygon: its
+    pixel corners must not become mesh corners, and the mesh still covers it."""
+    from fabkit.lce.vector_slicer_io import mask_polygon
+
+    px = 0.022
+    ii, jj = np.meshgrid(np.arange(364), np.arange(364), indexing="ij")
+    dom = mask_polygon(np.hypot(ii * px - 4, jj * px - 4) < 3.5, px)
+    m = triangulate(dom, 0.5)
+    assert m.areas.sum() == pytest.approx(dom.area, rel=5e-3)
+    assert len(m.triangles) < 2 * dom.area / (np.sqrt(3) / 4 * 0.5 ** 2)
+    assert _quality(m).min() > 0.3

@@ -87,8 +87,9 @@ def _segments(polylines, closed: bool) -> np.ndarray:
     return np.concatenate(segs) if segs else np.zeros((0, 2, 2))
 
 
-def _sample_polyline(c: np.ndarray, hfun, closed: bool, corner_deg: float = 20.0) -> np.ndarray:
-    """Points along a polyline at local spacing hfun, keeping sharp corners (turn > corner_deg)."""
+def _sample_polyline(c: np.ndarray, hfun, closed: bool, corner_deg: float = 20.0, span: float = 0.0) -> np.ndarray:
+    """Points along a polyline at local spacing hfun, keeping sharp corners (turn > corner_deg
+    between the directions to the points `span` before and after along the curve)."""
     c = np.asarray(c, float)
     if closed:
         c = np.vstack([c, c[:1]])
@@ -96,15 +97,13 @@ def _sample_polyline(c: np.ndarray, hfun, closed: bool, corner_deg: float = 20.0
     seg = np.hypot(d[:, 0], d[:, 1])
     keep = seg > 1e-12
     c = np.vstack([c[:1], c[1:][keep]])
-    d = np.diff(c, axis=0)
     # corners split the polyline into smooth pieces sampled separately
-    ang = np.arctan2(d[:, 1], d[:, 0])
-    turn = np.abs((np.diff(ang, append=ang[:1] if closed else ang[-1:]) + np.pi) % (2 * np.pi) - np.pi)
     corner = np.zeros(len(c), bool)
     corner[0] = corner[-1] = True
-    corner[1:-1] = turn[:-1] > np.radians(corner_deg)
+    turn = _turns(c[:-1] if closed else c, closed, span)
     if closed:
-        corner[0] = corner[-1] = turn[-1] > np.radians(corner_deg)
+        corner[:-1] = turn > np.radians(corner_deg)
+        corner[-1] = corner[0]
         if not corner.any():
             corner[0] = corner[-1] = True
         else:  # start the closed loop at a corner
@@ -148,7 +147,9 @@ def triangulate(domain, size: float, interfaces=(), interface_size: float = 0.5,
 
     h_i, h_e = size * interface_size, size * edge_size
     h0 = min(h_i, h_e, size)
-    rings = [_simplify(c, 1e-3 * h0, closed=True) for c in _rings(domain)]
+    if domain.geom_type == "MultiPolygon":  # pieces touching along edges (pixel masks): merge them
+        domain = domain.buffer(1e-6 * size, join_style="mitre").buffer(-1e-6 * size, join_style="mitre")
+    rings = [_destair(_simplify(c, 1e-3 * h0, closed=True), h0) for c in _rings(domain)]
     iface = [_simplify(np.asarray(c, float), 1e-3 * h0, closed=False) for c in interfaces if len(c) >= 2]
     bsegs, isegs = _segments(rings, True), _segments(iface, False)
     # distances for the size field from dense samples of the curves (error <= h0 / 16)
@@ -166,8 +167,9 @@ def triangulate(domain, size: float, interfaces=(), interface_size: float = 0.5,
 
     # fixed nodes: interfaces first (they win merges), then boundary rings
     ipts = [_sample_polyline(c, hfun, closed=False) for c in iface]
-    bpts = [_sample_polyline(c, hfun, closed=True) for c in rings]
-    corners = [_corners(c) for c in rings]  # sharp boundary corners first: they win every merge
+    bpts = [_sample_polyline(c, hfun, closed=True, span=0.25 * h0) for c in rings]
+    src = domain
+    corners = [_corners(c, 0.25 * h0) for c in rings]  # sharp boundary corners first: they win every merge
     fixed = np.concatenate(corners + ipts + bpts) if ipts or bpts else np.zeros((0, 2))
     keep = np.ones(len(fixed), bool)
     hf = hfun(fixed)
@@ -177,6 +179,14 @@ def triangulate(domain, size: float, interfaces=(), interface_size: float = 0.5,
             keep[i + 1:] &= ~(d < 0.4 * np.minimum(hf[i], hf[i + 1:]))
     fixed = fixed[keep]
     nfix = len(fixed)
+    # the meshed outline is the polygon of the surviving boundary nodes, in order along each ring:
+    # boundary edges are then exactly its sides
+    outline = []
+    for c in rings:
+        on = np.flatnonzero(_seg_dist(fixed, _segments([c], True)) < 1e-9 * max(size, 1.0))
+        closed = np.vstack([c, c[:1]])
+        outline.append(fixed[on[np.argsort(_arclength_param(fixed[on], closed), kind="stable")]])
+    domain = _polygon(src, outline)
 
     # interior candidates: hex lattice at the finest spacing, thinned to the size field
     h0 = min(h_i if len(isegs) else size, h_e, size)
@@ -250,12 +260,69 @@ def triangulate(domain, size: float, interfaces=(), interface_size: float = 0.5,
     return Mesh(pts, tri.astype(np.int64), ichains, bnd)
 
 
-def _corners(c: np.ndarray, corner_deg: float = 20.0) -> np.ndarray:
+def _turns(c: np.ndarray, closed: bool, span: float) -> np.ndarray:
+    """Turning angle at each vertex between the directions from the point `span` before to the
+    vertex and from the vertex to the point `span` after (adjacent vertices when span = 0), so
+    that small wiggles (a smoothed pixel staircase) are not taken for corners."""
+    n = len(c)
+    if closed:
+        cc = np.vstack([c, c[:1]])
+    else:
+        cc = c
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(cc, axis=0).T))])
+    total = s[-1]
+    sv = s[:n]
+
+    def at(q):
+        if closed:
+            q = np.mod(q, total)
+        else:
+            q = np.clip(q, 0, total)
+        return np.column_stack([np.interp(q, s, cc[:, 0]), np.interp(q, s, cc[:, 1])])
+
+    if span > 0:
+        back, fwd = at(sv - span), at(sv + span)
+    else:
+        idx = np.arange(n)
+        back = c[(idx - 1) % n] if closed else c[np.maximum(idx - 1, 0)]
+        fwd = c[(idx + 1) % n] if closed else c[np.minimum(idx + 1, n - 1)]
+    a1 = np.arctan2(*(c - back).T[::-1])
+    a2 = np.arctan2(*(fwd - c).T[::-1])
+    t = np.abs((a2 - a1 + np.pi) % (2 * np.pi) - np.pi)
+    if not closed:
+        t[0] = t[-1] = 0.0
+    return t
+
+
+def _corners(c: np.ndarray, span: float = 0.0, corner_deg: float = 20.0) -> np.ndarray:
     """Vertices of a closed ring where it turns by more than corner_deg."""
+    return c[_turns(c, True, span) > np.radians(corner_deg)]
+
+
+def _destair(c: np.ndarray, h0: float) -> np.ndarray:
+    """A pixel-staircase outline (mask of a Vector Slicer pattern: short segments, right-angle turns)
+    is smoothed to within one step, so its pixel corners do not become mesh corners."""
     d = np.roll(c, -1, axis=0) - c
+    seg = np.hypot(d[:, 0], d[:, 1])
     ang = np.arctan2(d[:, 1], d[:, 0])
     turn = np.abs((ang - np.roll(ang, 1) + np.pi) % (2 * np.pi) - np.pi)
-    return c[turn > np.radians(corner_deg)]
+    step = float(np.median(seg))
+    if len(c) < 8 or step > 0.5 * h0 or np.median(turn) < np.radians(45):
+        return c
+    return _simplify(c, 0.75 * step, closed=True)
+
+
+def _polygon(domain, rings):
+    """Polygon (or MultiPolygon) of the given rings, in the order _rings lists them."""
+    from shapely.geometry import MultiPolygon, Polygon
+
+    polys = list(domain.geoms) if domain.geom_type == "MultiPolygon" else [domain]
+    out, k = [], 0  # noqa: the rings follow _rings' order: exterior, then interiors, per polygon
+    for p in polys:
+        n = 1 + len(p.interiors)
+        out.append(Polygon(rings[k], rings[k + 1:k + n]))
+        k += n
+    return out[0] if len(out) == 1 else MultiPolygon(out)
 
 
 def _simplify(c: np.ndarray, tol: float, closed: bool) -> np.ndarray:

@@ -1,7 +1,10 @@
 """Active-shell energy of an LCE sheet on linear triangles: stretch + bend against a programmed metric.
 
-Target metric per triangle (reference coordinates): abar = lp_par^2 n(x)n + lp_perp^2 n_perp(x)n_perp,
-bbar = 0 (flat target curvature). Thickness t, shear modulus mu.
+Target metric (reference coordinates): abar = l_par^2 n n + l_perp^2 n_perp n_perp, bbar = 0 (flat
+target curvature), thickness t, shear modulus mu. It is discretised edge by edge (see `target`): each
+edge's target length is the quadrature of the continuous metric along it, and each triangle carries
+the constant metric with those three lengths, so neighbouring triangles agree on their shared edge.
+The director per triangle (headless Q-tensor average) is kept for output and as a fallback.
 
 Stretch (incompressible neo-Hookean sheet, plane stress with the thickness eliminated):
     W_s = (mu t / 2) (tr(abar^-1 a) + det abar / det a - 3) per unit target area,

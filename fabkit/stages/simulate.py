@@ -80,4 +80,15 @@ def run(ctx: StageContext) -> StageResult:
                                 [X[c] for c in m.interfaces if len(c) >= 2], title))
     if not res.success:
         summary["warning"] = "the solver did not converge; shapes are the last iterate"
-    return StageResult(files, {"simulate": summary}, pred)
+    return StageResult(files, {"simulate": _finite(summary)}, pred)
+
+
+def _finite(x):
+    """JSON never carries NaN/inf: a figure that could not be measured becomes null."""
+    if isinstance(x, dict):
+        return {k: _finite(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_finite(v) for v in x]
+    if isinstance(x, float) and not np.isfinite(x):
+        return None
+    return x

@@ -94,3 +94,20 @@ def test_thickness_scaling_approaches_t_to_the_minus_one_seventh():
     slope = np.log(ks[1] / ks[0]) / np.log(0.126 / 0.04)
     assert slope == pytest.approx(-1 / 7, abs=0.03)
     assert max(errs) < 0.06 and errs[0] < errs[1]
+
+
+def test_gripper_arms_fold_alike():
+    """The cross-shaped gripper (thermal actuation): all eight A+ arm folds form, with the same
+    fold-line curvature (four-fold symmetric pattern, spread < 5 %), curved beyond the kinematic
+    bound of their kappa_g."""
+    from shell_patterns import gripper
+
+    g = gripper()
+    p = predict(g, 0.5, 1.33, 0.4, 1.0, mesh_size=1.2)
+    assert p.result.success
+    folds = [f for f in p.folds if f is not None]
+    assert len(folds) == 8 and all(f["sides"][0].startswith("arm") for f in folds)
+    k = np.array([f["kappa"] for f in folds])
+    assert np.std(k) / np.mean(k) < 0.05
+    assert k.min() > max(abs(v) for v in g.meta["arm_kappa_g"])
+    assert np.ptp(p.result.X[:, 2]) > 5.0  # a claw, not a flat sheet

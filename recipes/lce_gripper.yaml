@@ -12,4 +12,5 @@ fold:
 material: {preset: thermal}
 print: {layers: 4, line_width: 0.2}
 director: {grid: 0.1}
-stages: [director, toolpath, gcode]
+stages: [director, toolpath, gcode, simulate]
+simulate: {mesh_size: 0.8}   # ~5k triangles

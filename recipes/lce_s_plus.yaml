@@ -9,4 +9,4 @@ fold:
 material: {preset: toluene}
 print: {layers: 4, line_width: 0.2}
 director: {grid: 0.05}
-stages: [director, toolpath, gcode, shape]
+stages: [director, toolpath, gcode, shape, simulate]

@@ -122,4 +122,5 @@ def test_edge_length_metric_makes_the_arc_strip_strain_free():
 
     b = p.mesh.points[:, 1] < 1e-12
     _, R, _, _ = fit_circle(p.result.X[b])
-    assert 1 / R == pytest.approx((2.4 ** 2 - 0.9 ** 2) / (2 * W * 0.9 * 2.4 ** 2), rel=0.02)
+    kappa_edge = 1 / R
+    assert kappa_edge == pytest.approx((2.4 ** 2 - 0.9 ** 2) / (2 * W * 0.9 * 2.4 ** 2), rel=0.02)

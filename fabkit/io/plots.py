@@ -23,6 +23,16 @@ def save(fig, path: Path) -> str:
     return Path(path).name
 
 
+def equal_axes_3d(ax, vertices: np.ndarray) -> None:
+    """Equal-scale 3D axes around the points, mm labels and the common viewing angle."""
+    lo, hi = vertices.min(0), vertices.max(0)
+    c, r = (lo + hi) / 2, max(float((hi - lo).max()) / 2, 1e-9)
+    ax.set_xlim(c[0] - r, c[0] + r), ax.set_ylim(c[1] - r, c[1] + r), ax.set_zlim(c[2] - r, c[2] + r)
+    ax.set_box_aspect((1, 1, 1))
+    ax.set_xlabel("x (mm)"), ax.set_ylabel("y (mm)"), ax.set_zlabel("z (mm)")
+    ax.view_init(elev=28, azim=-60)
+
+
 def plot_surface(path: Path, vertices: np.ndarray, faces: np.ndarray, face_group: np.ndarray | None = None,
                  title: str = "") -> str:
     """Shaded 3D view of a triangle mesh with equal axes."""
@@ -38,12 +48,7 @@ def plot_surface(path: Path, vertices: np.ndarray, faces: np.ndarray, face_group
 
     col = Poly3DCollection(tri, facecolors=colours[g] * shade[:, None], edgecolors="none", linewidths=0)
     ax.add_collection3d(col)
-    lo, hi = vertices.min(0), vertices.max(0)
-    c, r = (lo + hi) / 2, max(float((hi - lo).max()) / 2, 1e-9)
-    ax.set_xlim(c[0] - r, c[0] + r), ax.set_ylim(c[1] - r, c[1] + r), ax.set_zlim(c[2] - r, c[2] + r)
-    ax.set_box_aspect((1, 1, 1))
-    ax.set_xlabel("x (mm)"), ax.set_ylabel("y (mm)"), ax.set_zlabel("z (mm)")
-    ax.view_init(elev=28, azim=-60)
+    equal_axes_3d(ax, vertices)
     if title:
         ax.set_title(title, fontsize=9)
     return save(fig, path)

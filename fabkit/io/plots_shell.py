@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from fabkit.io.common import require_finite
-from fabkit.io.plots import figure, save
+from fabkit.io.plots import equal_axes_3d, figure, save
 
 
 def plot_shell(path: Path, vertices: np.ndarray, faces: np.ndarray, colour: np.ndarray,
@@ -30,12 +30,7 @@ def plot_shell(path: Path, vertices: np.ndarray, faces: np.ndarray, colour: np.n
     segs = [np.asarray(p, float) for p in lines if len(p) >= 2]
     if segs:
         ax.add_collection3d(Line3DCollection(segs, colors="k", linewidths=1.2))
-    lo, hi = vertices.min(0), vertices.max(0)
-    c, r = (lo + hi) / 2, max(float((hi - lo).max()) / 2, 1e-9)
-    ax.set_xlim(c[0] - r, c[0] + r), ax.set_ylim(c[1] - r, c[1] + r), ax.set_zlim(c[2] - r, c[2] + r)
-    ax.set_box_aspect((1, 1, 1))
-    ax.set_xlabel("x (mm)"), ax.set_ylabel("y (mm)"), ax.set_zlabel("z (mm)")
-    ax.view_init(elev=28, azim=-60)
+    equal_axes_3d(ax, vertices)
     sm = cm.ScalarMappable(norm=norm, cmap=cm.coolwarm)
     fig.colorbar(sm, ax=ax, shrink=0.6, label=colour_label)
     if title:

@@ -8,11 +8,15 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _table import best_of  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -28,15 +32,6 @@ def _raster(length, width, d, step, layers):
     return [paths if k % 2 == 0 else [p[::-1] for p in paths[::-1]] for k in range(layers)]
 
 
-def _best(fn, repeat):
-    best, out = float("inf"), None
-    for _ in range(repeat):
-        t = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t)
-    return best, out
-
-
 def bench_writer(quick):
     from fabkit.io.gcode import gcode_bytes
     from fabkit.io.gcode_reader import read_gcode
@@ -45,13 +40,13 @@ def bench_writer(quick):
     prm = J.Params(copies=(1, 1) if quick else (4, 4), origin=(20.0, 20.0))
     layers = _raster(30.0, 10.0, 0.2, 0.05, 4)
     samples, groups = J.grid_layout(layers, 4, prm, "bench")
-    t_plan, job = _best(lambda: J.plan_job(samples, groups, prm, "bench"), 1)
-    t_write, data = _best(lambda: gcode_bytes(job), 2 if quick else 3)
+    t_plan, job = best_of(lambda: J.plan_job(samples, groups, prm, "bench"), 1)
+    t_write, data = best_of(lambda: gcode_bytes(job), 2 if quick else 3)
     lines = data.count(b"\n")
     rows = [("writer (gcode_bytes)", lines, t_write, lines / t_write, ">= 200000")]
     rows.append(("planner (plan_job)", job.n_moves, t_plan, job.n_moves / t_plan, "-"))
     small = data if quick else gcode_bytes(J.plan_job(*J.grid_layout(layers, 4, J.Params(), "bench"), J.Params(), "bench"))
-    t_read, _ = _best(lambda: read_gcode(small.decode()), 1)
+    t_read, _ = best_of(lambda: read_gcode(small.decode()), 1)
     n_small = small.count(b"\n")
     rows.append(("reader (read_gcode)", n_small, t_read, n_small / t_read, "-"))
     return rows, len(data)

@@ -156,3 +156,53 @@ def test_errors():
         slicer.slice_field(f, 2.5)
     with pytest.raises(SpecError, match="stop"):
         slicer.slice_field(f, 0.2, stop=0.9, seed=0.5)
+
+
+# --- evenly_spaced (Jobard-Lefer front) ---------------------------------------------------------
+def test_front_places_each_line_one_spacing_beside_its_parent():
+    # uniform field, no edge lines: the front grows from the centre line, every line exactly d
+    # beside the previous one, until the outline (the last gap, against the outline, is left open)
+    f = DirectorField(box(0, 0, 6, 3), lambda x, y: np.zeros_like(np.asarray(x + y, float)),
+                      (np.array([[0.0, 1.5], [6.0, 1.5]]),))
+    d = 0.2
+    paths = slicer.slice_field(f, d, layers=1, method="evenly_spaced", edge_deg=0, steer_max_deg=0).layers[0]
+    ys = np.sort([p[:, 1].mean() for p in paths])
+    assert all(np.ptp(p[:, 1]) < 1e-9 for p in paths)
+    k = np.round((ys - 1.5) / d)
+    on = np.abs(ys - (1.5 + k * d)) < 1e-9                  # a lattice through the start line
+    assert on.sum() >= 14 and on.sum() >= len(ys) - 1        # at most one gap-fill line off it
+    assert len(np.unique(k[on])) == on.sum() and np.ptp(k[on]) == on.sum() - 1
+    # all the way to the inset outline: the outermost lines lie within one spacing of it
+    assert ys[0] - 0.5 * d < d and 3 - 0.5 * d - ys[-1] < d
+    assert np.diff(ys).min() > 0.55 * d - 0.01
+    # straight lines span the whole inset width (both ends bisected onto the outline to step / 2^12)
+    assert all(abs(slicer.path_length(p) - (6 - d)) < 2 * 0.05 / 2 ** 12 for p in paths)
+
+
+@pytest.mark.parametrize("shuffle", [False, True])
+def test_front_on_strip_follows_director_and_keeps_spacing(shuffle):
+    f = strip("S+", W, 8.0)
+    d = 0.2
+    paths = slicer.slice_field(f, d, layers=1, method="evenly_spaced", steer_max_deg=0, shuffle=shuffle,
+                               starts=2).layers[0]
+    q = pq.layer_quality(f, paths, d)
+    assert q["coverage"] > 0.9 and q["overlap"] < 0.3
+    # pure streamlines: only the RK4 and simplification error is left
+    assert q["mean_angle_error_deg"] < 0.7
+    assert _min_gap(paths, d) > 0.85 * 0.55 * d
+    inset = f.domain.buffer(-0.5 * d + 1e-6)
+    assert all(shapely.contains_xy(inset, p[:, 0], p[:, 1]).all() for p in paths)
+    assert min(slicer.path_length(p) for p in paths) >= 3 * d - 1e-9
+    again = slicer.slice_field(f, d, layers=1, method="evenly_spaced", steer_max_deg=0, shuffle=shuffle,
+                               starts=2).layers[0]
+    assert len(again) == len(paths) and all(np.array_equal(u, v) for u, v in zip(again, paths))
+
+
+def test_front_on_general_domain_and_errors():
+    f = cross(8.0, 24.0)
+    a = slicer.slice_field(f, 0.3, layers=1, method="evenly_spaced")
+    assert pq.layer_quality(f, a.layers[0], 0.3)["coverage"] > 0.9
+    with pytest.raises(SpecError, match="toolpath.method"):
+        slicer.slice_field(f, 0.3, method="spiral")
+    with pytest.raises(SpecError, match="toolpath.test"):
+        slicer.slice_field(f, 0.3, method="evenly_spaced", test=0.9, seed=0.65)

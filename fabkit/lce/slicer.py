@@ -56,6 +56,11 @@ class SliceSettings:
     interface_seeds: bool = True
     stride: int = 8             # interleaved batches of the interface seeds
     edge_deg: float = 10.0      # seed on the inset outline where the director is within this of its tangent (0: off)
+    method: str = "interface"   # 'interface' (seeds along interfaces) | 'evenly_spaced' (Jobard-Lefer front)
+    test: float = 0.55          # evenly_spaced: a front line stops within test * d of another
+    every: float = 1.0          # evenly_spaced: candidate seeds every `every` line widths along a parent
+    starts: int = 1             # evenly_spaced: start lines per interface (evenly along it)
+    shuffle: bool = False       # evenly_spaced: try candidates in a fixed pseudo-random order
 
 
 # ---------------------------------------------------------------------------------------------
@@ -74,10 +79,11 @@ def _inside(poly, p):
     return shapely.contains_xy(poly, p[:, 0], p[:, 1])
 
 
-def trace(field, poly, seeds, step, max_length, steer=None):
+def trace(field, poly, seeds, step, max_length, steer=None, halt=None):
     """Streamlines through `seeds` (m, 2), both ways, until they leave `poly` (prepared shapely
     polygon), stall or close on themselves. Returns (list of (n, 2) arrays, seed index in each).
-    `steer(points, step_vectors) -> step_vectors` may turn each step (spacing control)."""
+    `steer(points, step_vectors) -> step_vectors` may turn each step (spacing control);
+    `halt(points) -> bool mask` ends a lane after the step that reaches a True point."""
     seeds = np.asarray(seeds, float).reshape(-1, 2)
     m = len(seeds)
     if m == 0:
@@ -121,6 +127,8 @@ def trace(field, poly, seeds, step, max_length, steer=None):
         moved = np.linalg.norm(qn - q, axis=1)
         travelled[lane] += moved
         stop = out | (moved < 1e-3 * h)
+        if halt is not None:
+            stop |= halt(qn)
         # closed orbit: back at the seed after a real excursion (the forward lane keeps the loop)
         back = (travelled[lane] > 8 * h) & (np.linalg.norm(qn - seeds[lane % m], axis=1) < 0.6 * h)
         if np.any(back):
@@ -322,6 +330,10 @@ def place_streamlines(fld, cfg: SliceSettings, initial_seeds=None):
     block = max(1, int(round(cfg.block * d / h)))
     paths = []
 
+    if initial_seeds is None and cfg.method == "evenly_spaced":
+        # Jobard-Lefer front first; the farthest-point rounds below then fill what is left
+        paths = _front(fld, cfg, poly, ras, db, max_len)
+        initial_seeds = np.zeros((0, 2))
     seeds = [] if initial_seeds is None else [np.asarray(initial_seeds, float).reshape(-1, 2)]
     if initial_seeds is None and cfg.edge_deg > 0:
         seeds.append(edge_seeds(fld, poly, d, math.radians(cfg.edge_deg)))
@@ -362,6 +374,68 @@ def place_streamlines(fld, cfg: SliceSettings, initial_seeds=None):
                 continue
             ras.stamp(run)
             paths.append(run)
+    return paths
+
+
+def _front(fld, cfg, poly, ras, db, max_len):
+    """Evenly spaced streamlines after Jobard & Lefer (1997): start from the edge lines and the
+    streamline(s) through the interfaces' middle, then, generation by generation, seed candidates
+    one line width beside every line of the last generation (every `every` d along it, both
+    sides, offset along the local director normal); candidates at least `seed * d` from all lines
+    and the outline are traced in one batch, each lane halted where it comes within `test * d` of
+    an accepted line, and accepted in order (cut against the lines accepted before it, pruned below
+    `min_length`). Each new line starts exactly d beside its parent, so the line ends stagger
+    instead of stopping in synchronised rows."""
+    d = cfg.line_width
+    steer = ras.steerer(d, cfg.steer_gain, math.radians(cfg.steer_max_deg)) if cfg.steer_max_deg > 0 else None
+    lim = cfg.test * d
+    halt = lambda q: ras.sample(q) < lim
+
+    def accept(seeds):
+        seeds = seeds[_inside(poly, seeds)] if len(seeds) else seeds
+        if len(seeds) == 0:
+            return []
+        free = np.minimum(ras.sample(seeds), _bsample(db, ras, seeds))
+        seeds = seeds[free >= cfg.seed * d]
+        traces, idx = trace(fld, poly, seeds, cfg.step, max_len, steer, halt)
+        new = []
+        for pth, i0 in zip(traces, idx):
+            if len(pth) < 2:
+                continue
+            dist = ras.sample(pth)
+            if dist[i0] < cfg.seed * d:   # a line of this batch took the place
+                continue
+            run = _cut(pth, i0, dist, lim)
+            if run is None or path_length(run) < cfg.min_length:
+                continue
+            ras.stamp(run)
+            new.append(run)
+        return new
+
+    paths = accept(edge_seeds(fld, poly, d, math.radians(cfg.edge_deg))) if cfg.edge_deg > 0 else []
+    starts = []
+    for itf in (fld.interfaces if cfg.starts > 0 or not paths else ()):
+        itf = np.asarray(itf, float)
+        s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(itf, axis=0).T))])
+        t = s[-1] * (np.arange(max(cfg.starts, 1)) + 0.5) / max(cfg.starts, 1)
+        starts.append(np.column_stack([np.interp(t, s, itf[:, 0]), np.interp(t, s, itf[:, 1])]))
+    if not starts and not paths:
+        c = poly.representative_point()
+        starts.append(np.array([[c.x, c.y]]))
+    if starts:
+        paths += accept(np.vstack(starts))
+    gen = paths[:]
+    rng = np.random.default_rng(0)
+    while gen:
+        q = np.vstack([even_points(p, cfg.every * d) for p in gen])
+        n = fld.director(q[:, 0], q[:, 1])
+        nrm = np.column_stack([-n[:, 1], n[:, 0]])
+        cand = np.stack([q + d * nrm, q - d * nrm], axis=1).reshape(-1, 2)   # along each parent, both sides
+        cand = cand[np.all(np.isfinite(cand), axis=1)]
+        if cfg.shuffle:
+            cand = cand[rng.permutation(len(cand))]
+        gen = accept(cand)
+        paths += gen
     return paths
 
 
@@ -453,6 +527,10 @@ def slice_field(fld, line_width=0.2, step=0.05, layers=1, layer_mode="alternate"
     if layer_mode not in ("same", "alternate", "shift"):
         raise SpecError("toolpath.layer_mode", f"got {layer_mode!r}; allowed: same, alternate, shift")
     cfg = SliceSettings(line_width=line_width, step=step, **kw)
+    if cfg.method not in ("interface", "evenly_spaced"):
+        raise SpecError("toolpath.method", f"got {cfg.method!r}; allowed: interface, evenly_spaced")
+    if cfg.method == "evenly_spaced" and not 0 < cfg.test <= cfg.seed:
+        raise SpecError("toolpath.test", f"got {cfg.test!r}; allowed 0 < test <= seed ({cfg.seed:g})")
     if not 0 < cfg.stop <= cfg.seed:
         raise SpecError("toolpath.stop", f"got {cfg.stop!r}; allowed 0 < stop <= seed ({cfg.seed:g})")
     x0, y0 = fld.domain.bounds[:2]

@@ -25,7 +25,8 @@ def run(ctx: StageContext) -> StageResult:
     paths = slicer.slice_field(fld, d, tp.step, pr.layers, tp.layer_mode, grid=tp.grid, stop=tp.stop,
                                seed=tp.seed, min_length=tp.min_length_widths * d, tolerance=tp.tolerance,
                                steer_max_deg=math.degrees(tp.steer_max), stride=tp.stride,
-                               edge_deg=math.degrees(tp.edge))
+                               edge_deg=math.degrees(tp.edge), method=tp.method, test=tp.test,
+                               starts=tp.starts, shuffle=tp.shuffle)
     if not any(paths.layers):
         raise SpecError("print.line_width", f"got {d!r}; no path fits the shape (or raise toolpath.min_length_widths)")
     q = path_quality.quality(fld, paths, tp.quality_grid)

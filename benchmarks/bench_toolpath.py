@@ -4,7 +4,8 @@ point-to-segment distances on an offset grid, not the slicer's bookkeeping nor p
 
     python benchmarks/bench_toolpath.py [--quick]
 
-Prints: the figures against the targets and Vector Slicer, the whole S+ recipe time
+Prints: the figures against the targets and Vector Slicer (default method and the
+evenly_spaced front), the whole S+ recipe time
 (director + toolpath, 4 layers), a determinism check, the other patterns (S-, A+, A- strips and
 the shipped gripper; full run only), and a
 runtime-against-error table over the slicer's resolution settings (step, grid, tolerance).
@@ -154,6 +155,7 @@ def main(quick=False):
     print(HEAD)
     base = measure(fld, band)
     print(row("fabkit (defaults)", base))
+    print(row("method=evenly_spaced", measure(fld, band, method="evenly_spaced")))
     print(f"{'Vector Slicer (anchor)':<22} {'180-600':>7} {100 * VS['coverage']:8.2f} {100 * VS['overlap']:8.2f} "
           f"{VS['mean_err']:8.2f} {VS['band_err']:8.2f} {'':>7} {183:6d}")
     print(f"{'target':<22} {'<=2':>7} {'>=99':>8} {'<=3':>8} {'<=1.5':>8} {'<=1.5':>8} {'<=1':>7}")
@@ -174,7 +176,10 @@ def main(quick=False):
         for cls in ("S-", "A+", "A-"):
             b = (lambda x, y: np.abs(y) >= 4.0) if cls != "A+" and cls != "A-" else (lambda x, y: y >= 4.0)
             print(row(cls, measure(strip(cls), b)))
-        print(row("gripper (recipe)", measure(gripper_field(), None)))
+            print(row(f"{cls} evenly_spaced", measure(strip(cls), b, method="evenly_spaced")))
+        g = gripper_field()
+        print(row("gripper (recipe)", measure(g, None)))
+        print(row("gripper evenly_spaced", measure(g, None, method="evenly_spaced")))
     print("\nruntime against error over the resolution settings (S+, one layer; others at defaults)")
     print(HEAD)
     grid = [("step", [0.1, 0.025]), ("grid", [0.5, 0.125]), ("tolerance", [0.0, 0.01])]

@@ -179,12 +179,11 @@ def test_front_places_each_line_one_spacing_beside_its_parent():
     assert all(abs(slicer.path_length(p) - (6 - d)) < 2 * 0.05 / 2 ** 12 for p in paths)
 
 
-@pytest.mark.parametrize("shuffle", [False, True])
-def test_front_on_strip_follows_director_and_keeps_spacing(shuffle):
+@pytest.mark.parametrize("starts", [0, 2])
+def test_front_on_strip_follows_director_and_keeps_spacing(starts):
     f = strip("S+", W, 8.0)
     d = 0.2
-    paths = slicer.slice_field(f, d, layers=1, method="evenly_spaced", steer_max_deg=0, shuffle=shuffle,
-                               starts=2).layers[0]
+    paths = slicer.slice_field(f, d, layers=1, method="evenly_spaced", steer_max_deg=0, starts=starts).layers[0]
     q = pq.layer_quality(f, paths, d)
     assert q["coverage"] > 0.9 and q["overlap"] < 0.3
     # pure streamlines: only the RK4 and simplification error is left
@@ -193,8 +192,7 @@ def test_front_on_strip_follows_director_and_keeps_spacing(shuffle):
     inset = f.domain.buffer(-0.5 * d + 1e-6)
     assert all(shapely.contains_xy(inset, p[:, 0], p[:, 1]).all() for p in paths)
     assert min(slicer.path_length(p) for p in paths) >= 3 * d - 1e-9
-    again = slicer.slice_field(f, d, layers=1, method="evenly_spaced", steer_max_deg=0, shuffle=shuffle,
-                               starts=2).layers[0]
+    again = slicer.slice_field(f, d, layers=1, method="evenly_spaced", steer_max_deg=0, starts=starts).layers[0]
     assert len(again) == len(paths) and all(np.array_equal(u, v) for u, v in zip(again, paths))
 
 

@@ -11,6 +11,9 @@ Method (farthest-point streamline placement on a distance raster):
   accepted path (the cut point interpolated on the raster) and pruned when shorter than
   `min_length`;
 - rounds repeat until no seed is left: later rounds are the gap filling;
+- method 'evenly_spaced' replaces the interface seeds by a Jobard & Lefer (1997) front: start
+  lines through `starts` points on each interface, then generation by generation new lines seeded
+  exactly one line width beside the last ones (see `_front`); the rounds above then fill the gaps;
 - paths are simplified (Douglas-Peucker, `tolerance`) and ordered greedily by nearest end, with
   reversal, to keep travel short.
 Paths are centre lines inside the outline inset by half a line width, so the printed line ends
@@ -58,9 +61,9 @@ class SliceSettings:
     edge_deg: float = 10.0      # seed on the inset outline where the director is within this of its tangent (0: off)
     method: str = "interface"   # 'interface' (seeds along interfaces) | 'evenly_spaced' (Jobard-Lefer front)
     test: float = 0.55          # evenly_spaced: a front line stops within test * d of another
-    every: float = 1.0          # evenly_spaced: candidate seeds every `every` line widths along a parent
-    starts: int = 1             # evenly_spaced: start lines per interface (evenly along it)
-    shuffle: bool = False       # evenly_spaced: try candidates in a fixed pseudo-random order
+    every: float = 2.0          # evenly_spaced: candidate seeds every `every` line widths along a parent
+    starts: int = 16            # evenly_spaced: start lines per interface (evenly along it; 0: edge lines only)
+    front_seed: float = 0.95    # evenly_spaced: a candidate must be this many d from every line (its parent is d away)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -379,31 +382,32 @@ def place_streamlines(fld, cfg: SliceSettings, initial_seeds=None):
 
 def _front(fld, cfg, poly, ras, db, max_len):
     """Evenly spaced streamlines after Jobard & Lefer (1997): start from the edge lines and the
-    streamline(s) through the interfaces' middle, then, generation by generation, seed candidates
-    one line width beside every line of the last generation (every `every` d along it, both
-    sides, offset along the local director normal); candidates at least `seed * d` from all lines
-    and the outline are traced in one batch, each lane halted where it comes within `test * d` of
-    an accepted line, and accepted in order (cut against the lines accepted before it, pruned below
-    `min_length`). Each new line starts exactly d beside its parent, so the line ends stagger
-    instead of stopping in synchronised rows."""
+    streamlines through `starts` points spread evenly along each interface, then, generation by
+    generation, seed candidates one line width beside every line of the last generation (every
+    `every` d along it, both sides, offset along the local director normal); candidates at least
+    `front_seed * d` from all lines and the outline are traced in one batch, each lane halted where
+    it comes within `test * d` of an accepted line, and accepted in order (cut against the lines
+    accepted before it, pruned below `min_length`). Each new line starts exactly d beside its
+    parent. (On a translation-invariant pattern such as the strips each generation repeats the
+    last one shifted, so the line ends still line up in rows; benchmarks/bench_toolpath.py.)"""
     d = cfg.line_width
     steer = ras.steerer(d, cfg.steer_gain, math.radians(cfg.steer_max_deg)) if cfg.steer_max_deg > 0 else None
     lim = cfg.test * d
     halt = lambda q: ras.sample(q) < lim
 
-    def accept(seeds):
+    def accept(seeds, fs):
         seeds = seeds[_inside(poly, seeds)] if len(seeds) else seeds
         if len(seeds) == 0:
             return []
         free = np.minimum(ras.sample(seeds), _bsample(db, ras, seeds))
-        seeds = seeds[free >= cfg.seed * d]
+        seeds = seeds[free >= fs * d]
         traces, idx = trace(fld, poly, seeds, cfg.step, max_len, steer, halt)
         new = []
         for pth, i0 in zip(traces, idx):
             if len(pth) < 2:
                 continue
             dist = ras.sample(pth)
-            if dist[i0] < cfg.seed * d:   # a line of this batch took the place
+            if dist[i0] < fs * d:   # a line of this batch took the place
                 continue
             run = _cut(pth, i0, dist, lim)
             if run is None or path_length(run) < cfg.min_length:
@@ -412,7 +416,7 @@ def _front(fld, cfg, poly, ras, db, max_len):
             new.append(run)
         return new
 
-    paths = accept(edge_seeds(fld, poly, d, math.radians(cfg.edge_deg))) if cfg.edge_deg > 0 else []
+    paths = accept(edge_seeds(fld, poly, d, math.radians(cfg.edge_deg)), cfg.seed) if cfg.edge_deg > 0 else []
     starts = []
     for itf in (fld.interfaces if cfg.starts > 0 or not paths else ()):
         itf = np.asarray(itf, float)
@@ -423,18 +427,15 @@ def _front(fld, cfg, poly, ras, db, max_len):
         c = poly.representative_point()
         starts.append(np.array([[c.x, c.y]]))
     if starts:
-        paths += accept(np.vstack(starts))
+        paths += accept(np.vstack(starts), cfg.seed)
     gen = paths[:]
-    rng = np.random.default_rng(0)
     while gen:
         q = np.vstack([even_points(p, cfg.every * d) for p in gen])
         n = fld.director(q[:, 0], q[:, 1])
         nrm = np.column_stack([-n[:, 1], n[:, 0]])
         cand = np.stack([q + d * nrm, q - d * nrm], axis=1).reshape(-1, 2)   # along each parent, both sides
         cand = cand[np.all(np.isfinite(cand), axis=1)]
-        if cfg.shuffle:
-            cand = cand[rng.permutation(len(cand))]
-        gen = accept(cand)
+        gen = accept(cand, min(cfg.front_seed, 0.999))   # the parent itself is d away
         paths += gen
     return paths
 

@@ -26,7 +26,7 @@ def run(ctx: StageContext) -> StageResult:
                                seed=tp.seed, min_length=tp.min_length_widths * d, tolerance=tp.tolerance,
                                steer_max_deg=math.degrees(tp.steer_max), stride=tp.stride,
                                edge_deg=math.degrees(tp.edge), method=tp.method, test=tp.test,
-                               starts=tp.starts, shuffle=tp.shuffle)
+                               starts=tp.starts, front_seed=tp.front_seed)
     if not any(paths.layers):
         raise SpecError("print.line_width", f"got {d!r}; no path fits the shape (or raise toolpath.min_length_widths)")
     q = path_quality.quality(fld, paths, tp.quality_grid)

@@ -5,6 +5,7 @@ import pytest
 from fabkit import spec
 from fabkit.errors import SpecError
 from fabkit.io import paths_io
+from fabkit.lce import slicer
 from fabkit.stages import toolpath
 from fabkit.stages.base import StageContext, StageResult
 from toolpath_fields import strip
@@ -84,3 +85,17 @@ def test_stage_needs_director(tmp_path):
         toolpath.run(StageContext(_recipe(), tmp_path, {}))
     with pytest.raises(SpecError, match="layer_mode"):
         _recipe(layer_mode="zigzag")
+
+
+def test_stage_evenly_spaced_method(tmp_path):
+    fld = strip("S+", 2.0, 4.0)
+    r = _recipe(method="evenly_spaced", starts=2)
+    res = toolpath.run(StageContext(r, tmp_path, {"director": StageResult(data=fld)}))
+    s = res.summary["toolpath"]
+    # steering turns paths at most 8 deg off the director
+    assert 0.85 < s["coverage"] <= 1 and s["mean_angle_error_deg"] < 8.0
+    # the recipe keys reach the slicer: the same call by hand gives the same paths
+    ref = slicer.slice_field(fld, 0.25, layers=2, method="evenly_spaced", starts=2, min_length=3 * 0.25)
+    assert all(np.array_equal(a, b) for a, b in zip(res.data.layers[0], ref.layers[0]))
+    with pytest.raises(SpecError, match="method"):
+        _recipe(method="spiral")

@@ -9,4 +9,5 @@ fold:
 material: {preset: toluene}
 print: {layers: 4, line_width: 0.2}
 director: {grid: 0.05}
+toolpath: {method: evenly_spaced}   # the Jobard-Lefer front: overlap 3.0 % vs 10.8 % for the interface method here (bench_toolpath)
 stages: [director, toolpath, gcode, shape]

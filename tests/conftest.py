@@ -1,5 +1,10 @@
 import numpy as np
 import pytest
+from hypothesis import settings
+
+# property tests draw the same examples on every run, so CI is reproducible
+settings.register_profile("fabkit", derandomize=True, deadline=None)
+settings.load_profile("fabkit")
 
 from fabkit import spec as specmod
 

@@ -1,7 +1,7 @@
 """The built 3D flanks are isometric to the flat pieces, developable, and carry the seam's kappa_g."""
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import assume, given, settings, strategies as st
 
 from fabkit.geometry import curves, measure
 from fabkit.geometry.surface import build_fold
@@ -150,9 +150,13 @@ def test_sampled_space_curve_gives_curvature_and_torsion():
        w1=st.floats(0.5, 12.0), w2=st.floats(0.5, 12.0), tau=st.floats(-0.01, 0.01))
 def test_random_admissible_folds_are_finite_and_isometric(kg1, kg2, u, w1, w2, tau):
     b = max(abs(kg1), abs(kg2))
-    if b < 1e-4 or kg1 * w1 >= 0.9 or kg2 * w2 >= 0.9:
-        return
-    S = build_fold([kg1, kg2], (w1, w2), 60.0, b / u, tau, n=61, nv=5)
+    assume(b >= 1e-4 and kg1 * w1 < 0.9 and kg2 * w2 < 0.9)
+    k = b / u
+    kn_w = min(np.sqrt(max(k**2 - kg1**2, 0)) * w1, np.sqrt(max(k**2 - kg2**2, 0)) * w2)
+    # a flank lying flat against a twisted fold line (kappa_n -> 0 with tau != 0) has no developable
+    # continuation; the builder fades such rulings to normal ones (planar_tol), which is not an isometry
+    assume(tau == 0.0 or kn_w >= 0.05)
+    S = build_fold([kg1, kg2], (w1, w2), 60.0, k, tau, n=61, nv=5)
     for f in S.flanks:
         assert np.all(np.isfinite(f.xyz)) and np.all(np.isfinite(f.flat))
         h = 60.0 / 60

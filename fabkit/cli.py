@@ -27,8 +27,8 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY.PATH=VALUE")
     sub.add_parser("stages", help="list the stages")
     sub.add_parser("schema", help="print the JSON Schema of the recipe format")
-    s = sub.add_parser("sweep", help="run a recipe over a grid of values", add_help=False)
-    s.add_argument("rest", nargs=argparse.REMAINDER)
+    # listed for --help only: main() hands `sweep ...` to fabkit.sweep, which parses its own arguments
+    sub.add_parser("sweep", help="run a recipe over a grid of values (fabkit sweep --help)")
     return p
 
 

@@ -34,19 +34,17 @@ READS: dict[str, tuple[str, ...]] = {
 def plan(requested, only=None) -> list[str]:
     """Stages to run, in order: the requested ones (or `only`) plus what they require."""
     wanted = list(only) if only else list(requested)
-    order: list[str] = []
+    names: set[str] = set()
 
-    def add(name):
-        if name in order:
-            return
-        for dep in registry.STAGES[name].requires:
-            add(dep)
-        order.append(name)
+    def need(name):
+        if name not in names:
+            names.add(name)
+            for dep in registry.STAGES[name].requires:
+                need(dep)
 
     for name in wanted:
-        add(name)
-    # optional dependencies run first when they are part of the run
-    names = set(order)
+        need(name)
+    # required, and optional ones that are part of the run, go first
     ordered: list[str] = []
 
     def visit(name):
@@ -57,7 +55,7 @@ def plan(requested, only=None) -> list[str]:
             visit(dep)
         ordered.append(name)
 
-    for name in order:
+    for name in wanted:
         visit(name)
     return ordered
 
@@ -178,13 +176,9 @@ def _replace_dir(tmp: Path, final: Path) -> None:
         shutil.rmtree(old, ignore_errors=True)
 
 
-def default_out_root() -> Path:
-    return Path.cwd() / "outputs"
-
-
 def run_recipes(recipes, out_root=None, only=None, cache=None, quiet=False) -> list[dict]:
     """Run several recipes; each lands in out_root/<name>/ (default ./outputs)."""
-    root = Path(out_root) if out_root else default_out_root()
+    root = Path(out_root) if out_root else Path.cwd() / "outputs"
     names = [r.name for r in recipes]
     if len(set(names)) != len(names):
         from fabkit.errors import SpecError

@@ -625,15 +625,9 @@ def _finish(data, name, fold, stages, source) -> Recipe:
     state = _state(data.get("state", default_state))
     material = _material(data.get("material"))
     sections = {k: Section(validate_section(data.get(k), v, k)) for k, v in SECTIONS.items()}
-    flanks = fold.flanks if fold is not None else ()
-    L = fold.length if fold is not None else 0.0
-    fd = data.get("fold")
-    if flanks and state.mode == "kappa":
-        kmax = max(float(np.max(np.abs(f.kappa_g(np.linspace(0, L, 401))))) for f in flanks)
-        if state.value < kmax * (1 - 1e-12):
-            raise SpecError("state.kappa", f"got {state.value!r}; below the kinematic bound max|kappa_g| = {kmax:.6g} /mm")
-
-    raw = _plain({"name": name, "fold": fd, "state": data.get("state"), "material": material.as_dict(),
+    # checks that need the resolved fold (kinematic bound, angle range, actuated LCE curvatures) live in
+    # fabkit.fold.resolve_state, which validate and run call before any stage
+    raw = _plain({"name": name, "fold": data.get("fold"), "state": data.get("state"), "material": material.as_dict(),
                   "stages": stages, **{k: s.as_dict() for k, s in sections.items()}})
     return Recipe(name, fold, state, material, tuple(stages), MappingProxyType(sections), MappingProxyType(raw), source)
 

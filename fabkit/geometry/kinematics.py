@@ -107,12 +107,6 @@ def kappa_for_fold_angle(kg1, kg2, angle, branch: str = "paper"):
     return float(k) if k.ndim == 0 else k
 
 
-def fold_angle_range(kg1: float, kg2: float, branch: str = "paper") -> tuple[float, float]:
-    """Fold angle at the least-curved state and in the |kappa| -> inf limit."""
-    bound = float(kappa_bound(kg1, kg2))
-    return float(fold_angle(kg1, kg2, bound, branch)), float(fold_angle(kg1, kg2, bound * 1e12, branch))
-
-
 def isometry_family(kg1: float, kg2: float, n: int = 61, branch: str = "paper", kmax_factor: float = 20.0):
     """The continuous family: |kappa| from the bound to kmax_factor * bound (log-spaced), with angles."""
     bound = float(kappa_bound(kg1, kg2))

@@ -1,7 +1,8 @@
 """Target fold lines: arc-length samples l, points r(l), curvature kappa(l) > 0 and torsion tau(l).
 
 Closed forms for the helix and the arc; plane curves from theta' = kappa by Gauss-Legendre quadrature,
-space curves by Frenet-Serret integration, sampled points through a smoothing cubic spline.
+space curves by Frenet-Serret integration, sampled points through a quintic spline by arc length
+(geometry.curves.PointsSpline).
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from typing import Callable
 
 import numpy as np
 
-from fabkit.geometry.curves import curve_from_points, frenet_curve, plane_curve
+from fabkit.geometry.curves import PointsSpline, frenet_curve, plane_curve
 from fabkit.parameters import ParameterError
 
 
@@ -23,6 +24,7 @@ class Target:
     kappa: Callable[[np.ndarray], np.ndarray]  # vectorised, 1/mm
     tau: Callable[[np.ndarray], np.ndarray]
     constant: bool  # kappa and tau constant along the line
+    fit_distance: float = 0.0  # points: largest distance of the spline from the given points, mm
 
     @property
     def length(self) -> float:
@@ -74,25 +76,19 @@ def intrinsic(kappa: Callable, tau: Callable | None, length: float, n: int, kind
     return Target(kind, l, sc.r, kappa, tau, False)
 
 
-def from_points(points: np.ndarray, n: int) -> Target:
-    """A line through ordered 3D points (smoothed to a cubic spline, resampled by arc length)."""
+def from_points(points: np.ndarray, n: int, smoothing: float = 0.0) -> Target:
+    """The line through ordered 3D points: geometry.curves.PointsSpline (a quintic spline by exact arc
+    length; through every point, or within an rms distance `smoothing` of them). The target *is* that
+    spline: its points, kappa(l) and tau(l) are the spline's own, so a design's deviation is measured from
+    it; Target.fit_distance says how far the spline passes from the given points."""
     p = np.asarray(points, float)
-    if p.ndim != 2 or p.shape[1] != 3 or len(p) < 5:
-        raise ParameterError("points", f"got an array of shape {p.shape}; expected at least 5 rows x, y, z")
+    if p.ndim != 2 or p.shape[1] != 3 or len(p) < 6:
+        raise ParameterError("points", f"got an array of shape {p.shape}; expected at least 6 rows x, y, z")
     if np.any(np.linalg.norm(np.diff(p, axis=0), axis=1) == 0):
         raise ParameterError("points", "two consecutive points coincide")
     try:
-        sc = curve_from_points(p, n)
+        sp = PointsSpline(p, smoothing)
+        sc = sp.curve(np.linspace(0.0, sp.length, n))
     except ValueError as exc:
         raise ParameterError("points", str(exc)) from None
-    from scipy.interpolate import CubicSpline
-
-    k, t = CubicSpline(sc.l, sc.kappa), CubicSpline(sc.l, sc.tau)
-    return Target(
-        "points",
-        sc.l,
-        sc.r,
-        lambda s: k(np.asarray(s, float)),
-        lambda s: t(np.asarray(s, float)),
-        False,
-    )
+    return Target("points", sc.l, sc.r, sp.kappa, sp.tau, False, sp.fit_distance)

@@ -123,33 +123,90 @@ def frenet_curve(kappa, tau, l: np.ndarray, rtol: float = 1e-11) -> SpaceCurve:
     )
 
 
-def curve_from_points(points: np.ndarray, n: int | None = None) -> SpaceCurve:
-    """Frenet frame, curvature and torsion of a sampled space curve (resampled by arc length with a
-    cubic spline; torsion from r' x r'' . r''' / |r' x r''|^2)."""
-    from scipy.interpolate import CubicSpline
+class PointsSpline:
+    """A smooth line through ordered 3D points: a quintic spline (interpolating, or smoothing within an rms
+    distance) in the chord-length parameter u, re-parametrised by its exact arc length l.
 
-    p = np.asarray(points, float)
-    seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    # one re-parametrisation pass by the spline's own arc length
-    sp = CubicSpline(s, p, axis=0)
-    fine = np.linspace(0, s[-1], 20 * len(s))
-    ds = np.linalg.norm(sp(fine, 1), axis=1)
-    arc = np.concatenate([[0.0], np.cumsum(0.5 * (ds[1:] + ds[:-1]) * np.diff(fine))])
-    l = np.linspace(0, arc[-1], n or len(p))
-    u = np.interp(l, arc, fine)
-    r = sp(u)
-    sp2 = CubicSpline(l, r, axis=0)
-    d1, d2, d3 = sp2(l, 1), sp2(l, 2), sp2(l, 3)
-    t = d1 / np.linalg.norm(d1, axis=1, keepdims=True)
-    c = np.cross(d1, d2)
-    cn = np.linalg.norm(c, axis=1)
-    kappa = cn / np.linalg.norm(d1, axis=1) ** 3
-    if np.any(cn < 1e-14):
-        raise ValueError(
-            "sampled fold line has an inflection (zero curvature): the Frenet frame is undefined there"
-        )
-    b = c / cn[:, None]
-    nn = np.cross(b, t)
-    tau = np.einsum("ij,ij->i", c, d3) / cn**2
-    return SpaceCurve(l, r, t, nn, b, kappa, tau)
+    Curvature and torsion come from the spline's own derivatives in u by the parameter-free formulas
+    kappa = |r' x r''| / |r'|^3, tau = (r' x r'') . r''' / |r' x r''|^2, so kappa(l), tau(l) are exactly
+    those of the line r(l) (a quintic has continuous third derivatives: tau is continuous). The arc length
+    s(u) is Gauss-Legendre quadrature of |r'| between the knots (exact to round-off); u(l) is found by
+    Newton's method on dense samples and interpolated by a quintic for any l.
+    """
+
+    def __init__(self, points: np.ndarray, smoothing: float = 0.0):
+        from scipy.interpolate import BSpline, make_interp_spline, splprep
+
+        p = np.asarray(points, float)
+        u = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+        if smoothing > 0:
+            (t, c, k), _ = splprep(p.T, u=u, k=5, s=len(p) * smoothing**2, quiet=2)
+            self._r = BSpline(t, np.asarray(c).T, k)
+        else:
+            self._r = make_interp_spline(u, p, k=5)
+        self.fit_distance = float(np.max(np.linalg.norm(self._r(u) - p, axis=1)))  # mm
+        knots = np.unique(self._r.t[(self._r.t >= u[0]) & (self._r.t <= u[-1])])
+        self._g = np.linspace(knots[:-1], knots[1:], 5, axis=1)[:, :-1].ravel()
+        self._g = np.append(self._g, knots[-1])  # quadrature panels: 4 per knot interval
+        seg = self._arc(self._g[:-1], self._g[1:])
+        self._s = np.concatenate([[0.0], np.cumsum(seg)])
+        self.length = float(self._s[-1])
+        dense = np.linspace(0.0, self.length, 8 * len(p) + 1)
+        self._u = make_interp_spline(dense, self._invert(dense), k=5)
+
+    def _arc(self, a, b):
+        """Arc length of the spline from u = a to u = b (arrays), 8-point Gauss-Legendre."""
+        x, w = np.polynomial.legendre.leggauss(8)
+        a, b = np.asarray(a, float), np.asarray(b, float)
+        nodes = 0.5 * (a + b)[..., None] + 0.5 * (b - a)[..., None] * x
+        speed = np.linalg.norm(self._r(nodes, 1), axis=-1)
+        return 0.5 * (b - a) * (speed @ w)
+
+    def _arc_to(self, u):
+        j = np.clip(np.searchsorted(self._g, u, side="right") - 1, 0, len(self._g) - 2)
+        return self._s[j] + self._arc(self._g[j], u)
+
+    def _invert(self, l):
+        """u(l) by Newton's method (s' = |r'|), from the linear interpolant of the panel ends."""
+        u = np.interp(l, self._s, self._g)
+        for _ in range(20):
+            step = (self._arc_to(u) - l) / np.linalg.norm(self._r(u, 1), axis=-1)
+            u = np.clip(u - step, self._g[0], self._g[-1])
+            if np.max(np.abs(step)) <= 1e-15 * self._g[-1]:
+                break
+        return u
+
+    def _derivatives(self, l):
+        u = self._u(np.clip(np.asarray(l, float), 0.0, self.length))
+        return u, self._r(u, 1), self._r(u, 2), self._r(u, 3)
+
+    def kappa(self, l) -> np.ndarray:
+        _, d1, d2, _ = self._derivatives(l)
+        return np.linalg.norm(np.cross(d1, d2), axis=-1) / np.linalg.norm(d1, axis=-1) ** 3
+
+    def tau(self, l) -> np.ndarray:
+        _, d1, d2, d3 = self._derivatives(l)
+        c = np.cross(d1, d2)
+        return np.einsum("...i,...i->...", c, d3) / np.einsum("...i,...i->...", c, c)
+
+    def curve(self, l: np.ndarray) -> SpaceCurve:
+        """Points, Frenet frame, curvature and torsion at arc lengths l."""
+        u, d1, d2, d3 = self._derivatives(l)
+        c = np.cross(d1, d2)
+        cn = np.linalg.norm(c, axis=-1)
+        if np.any(cn <= 1e-12 * np.linalg.norm(d1, axis=-1) * np.linalg.norm(d2, axis=-1) + 1e-300):
+            raise ValueError(
+                "sampled fold line has an inflection (zero curvature): the Frenet frame is undefined there"
+            )
+        t = d1 / np.linalg.norm(d1, axis=-1, keepdims=True)
+        b = c / cn[..., None]
+        kappa = cn / np.linalg.norm(d1, axis=-1) ** 3
+        tau = np.einsum("...i,...i->...", c, d3) / cn**2
+        return SpaceCurve(np.asarray(l, float), self._r(u), t, np.cross(b, t), b, kappa, tau)
+
+
+def curve_from_points(points: np.ndarray, n: int | None = None, smoothing: float = 0.0) -> SpaceCurve:
+    """Frenet frame, curvature and torsion of a sampled space curve at n points evenly spaced in arc
+    length (PointsSpline through the points)."""
+    sp = PointsSpline(points, smoothing)
+    return sp.curve(np.linspace(0.0, sp.length, n or len(points)))

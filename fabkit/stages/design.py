@@ -77,6 +77,14 @@ class Settings:
     thickness: float = setting(0.25, gt=0, hi=10, unit="mm", doc="isometric: sheet thickness in design.yaml")
     samples: int = setting(401, lo=11, hi=20001, doc="samples along the line for the design and its check")
     table_points: int = setting(2001, lo=11, hi=10_000, doc="points of a kappa_g table (points targets)")
+    smoothing: float = setting(
+        0.0,
+        lo=0,
+        hi=100,
+        unit="mm",
+        doc="points: rms distance allowed between the points and the quintic spline through them (0: the "
+        "spline passes through every point); the target line is that spline",
+    )
     plot: bool = setting(True, doc="write design.png")
 
 
@@ -162,7 +170,7 @@ def target_line(ctx: Run, settings: Settings):
         if t.arc is not None:
             return targets.arc(t.arc.radius, t.arc.length, n), None
         if t.points:
-            return targets.from_points(_points(ctx, t.points), n), None
+            return targets.from_points(_points(ctx, t.points), n, settings.smoothing), None
         block = t.planar if t.planar is not None else t.curve
         key = "planar" if t.planar is not None else "curve"
         L = block.length
@@ -309,7 +317,16 @@ def _run_isometric(ctx: Run, settings: Settings) -> StageResult:
         "iterations": fc.iterations,
         "seconds": round(time.perf_counter() - t0, 4),
     }
+    summary.update(_points_info(target))
     return StageResult(files, {"design": summary}, d)
+
+
+def _points_info(target) -> dict:
+    """For a points target: the deviations are measured from the spline through the points (the target
+    line written to target_line.csv), which passes this far from the points themselves."""
+    if target.kind != "points":
+        return {}
+    return {"deviation_from": "quintic spline through the points", "points_fit_distance": target.fit_distance}
 
 
 def _run_space_equilibrium(ctx: Run, settings: Settings, target, t0: float) -> StageResult:

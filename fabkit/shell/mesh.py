@@ -151,18 +151,29 @@ class _SizeField:
         self.btree = cKDTree(_densify(bsegs, h0 / 8))
         self.itree = cKDTree(_densify(isegs, h0 / 8)) if len(isegs) else None
 
-    def dist_b(self, p):
-        return self.btree.query(p)[0]
+    def dist_b(self, p, bound=np.inf):
+        """Distance to the boundary; +inf where it is at least `bound` (a bounded query is cheap)."""
+        return self.btree.query(p, distance_upper_bound=bound)[0]
 
-    def dist_i(self, p):
-        return self.itree.query(p)[0] if self.itree is not None else np.full(len(p), np.inf)
+    def dist_i(self, p, bound=np.inf):
+        if self.itree is None:
+            return np.full(len(p), np.inf)
+        return self.itree.query(p, distance_upper_bound=bound)[0]
 
     def __call__(self, p):
+        return self.sized(p)[0]
+
+    def sized(self, p, near: float = 0.0):
+        """h(p) and the distances to the boundary and the interfaces, exact below max(near, the
+        distance at which h reaches `size`) and +inf beyond (where h = size either way)."""
         p = np.atleast_2d(p)
         h = np.full(len(p), self.size)
+        g = max(self.grading, 1e-300)
+        db = self.dist_b(p, 1.01 * max(near, (self.size - self.h_e) / g) + 1e-12)
+        di = self.dist_i(p, 1.01 * max(near, (self.size - self.h_i) / g) + 1e-12)
         if self.itree is not None:
-            h = np.minimum(h, self.h_i + self.grading * self.dist_i(p))
-        return np.minimum(h, self.h_e + self.grading * self.dist_b(p))
+            h = np.minimum(h, self.h_i + self.grading * di)
+        return np.minimum(h, self.h_e + self.grading * db), db, di
 
 
 def _fixed_nodes(rings, iface, hfun, h0: float) -> np.ndarray:
@@ -207,8 +218,8 @@ def _interior_candidates(domain, bounds, h0: float, hfun: _SizeField) -> np.ndar
     hc = hfun(cand)
     rng = np.random.default_rng(12345)
     cand = cand[rng.random(len(cand)) < (h0 / hc) ** 2]
-    hc = hfun(cand)
-    return cand[np.minimum(hfun.dist_b(cand), hfun.dist_i(cand)) > 0.6 * hc]
+    hc, db, di = hfun.sized(cand, 0.6 * hfun.size)
+    return cand[np.minimum(db, di) > 0.6 * hc]
 
 
 def _keep_tris(domain, p, tri, size: float):
@@ -236,25 +247,32 @@ def _relax(domain, pts, nfix: int, hfun: _SizeField, size: float, iterations: in
         if len(pts) == nfix:
             break
         tri = _keep_tris(domain, pts, Delaunay(pts).simplices, size)
-        e = np.unique(np.sort(tri[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1), axis=0)
+        e = _unique_edges(tri, len(pts))
         vec = pts[e[:, 1]] - pts[e[:, 0]]
         L = np.hypot(vec[:, 0], vec[:, 1])
         hm = hfun(0.5 * (pts[e[:, 0]] + pts[e[:, 1]]))
         L0 = hm * 1.2 * np.sqrt(np.sum(L**2) / np.sum(hm**2))
         f = np.maximum(L0 - L, 0.0) / np.maximum(L, 1e-300)
         fv = f[:, None] * vec
-        force = np.zeros_like(pts)
-        np.add.at(force, e[:, 1], fv)
-        np.add.at(force, e[:, 0], -fv)
+        # nodal sums in the order the edges list them (ends 1, then ends 0)
+        ends, pulls = np.concatenate([e[:, 1], e[:, 0]]), np.concatenate([fv, -fv])
+        force = np.column_stack([np.bincount(ends, pulls[:, k], minlength=len(pts)) for k in (0, 1)])
         new = pts + 0.2 * force
         new[:nfix] = pts[:nfix]
         mv = new[nfix:]
-        hn = hfun(mv)
+        hn, db, di = hfun.sized(mv, 0.35 * size)
         ok = shapely.contains_xy(domain, mv[:, 0], mv[:, 1])
-        ok &= np.minimum(hfun.dist_b(mv), hfun.dist_i(mv)) > 0.35 * hn
+        ok &= np.minimum(db, di) > 0.35 * hn
         mv[~ok] = pts[nfix:][~ok]
         pts = new
     return pts
+
+
+def _unique_edges(tri, n: int) -> np.ndarray:
+    """The edges (m, 2) of triangles tri, each once as (low, high), sorted lexicographically."""
+    e = np.sort(tri[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1).astype(np.int64)
+    key = np.unique(e[:, 0] * n + e[:, 1])
+    return np.column_stack([key // n, key % n])
 
 
 def _compact(pts, tri):
@@ -275,7 +293,7 @@ def _compact(pts, tri):
 def _interface_chains(pts, iface, hfun: _SizeField, h0: float, size: float) -> list:
     """Per interface polyline, the nodes lying on it in order along it."""
     ichains = []
-    near = np.flatnonzero(hfun.dist_i(pts) < h0 / 4)
+    near = np.flatnonzero(hfun.dist_i(pts, h0 / 2) < h0 / 4)
     for c in iface:
         d = _seg_dist(pts[near], _segments([c], False))
         idx = near[d < 1e-9 * max(size, 1.0)]
@@ -315,7 +333,7 @@ def triangulate(
     pts = _relax(domain, pts, len(fixed), hfun, size, iterations)
     pts, tri = _compact(pts, _keep_tris(domain, pts, Delaunay(pts).simplices, size))
     bnd = np.zeros(len(pts), bool)
-    nb = np.flatnonzero(hfun.dist_b(pts) < h0 / 4)
+    nb = np.flatnonzero(hfun.dist_b(pts, h0 / 2) < h0 / 4)
     bnd[nb] = _seg_dist(pts[nb], bsegs) < 1e-9 * max(size, 1.0)
     return Mesh(pts, tri.astype(np.int64), _interface_chains(pts, iface, hfun, h0, size), bnd)
 

@@ -44,3 +44,24 @@ def plot_shell(
     if title:
         ax.set_title(title, fontsize=9)
     return save(fig, path)
+
+
+def plot_load_curve(path: Path, curve, title: str = "") -> str:
+    """Force against displacement of a load ramp (experiments.LoadCurve); unconverged states hollow."""
+    u, f, ok = np.asarray(curve.displacement), np.asarray(curve.force), np.asarray(curve.converged)
+    require_finite(str(path), u, f)
+    fig = figure(5.5, 4.0)
+    ax = fig.add_subplot()
+    ax.plot(u, f, "-", color="C0")
+    ax.plot(u[ok], f[ok], "o", color="C0", ms=4)
+    if not np.all(ok):
+        ax.plot(u[~ok], f[~ok], "o", mfc="none", color="C3", ms=5, label="not converged")
+        ax.legend(fontsize=8)
+    i = int(np.argmax(f))
+    ax.annotate(f"peak {f[i]:.4g} N", (u[i], f[i]), textcoords="offset points", xytext=(-40, -14), fontsize=8)
+    ax.set_xlabel("grip displacement (mm)" if curve.move == "force" else f"{curve.move} travel (mm)")
+    ax.set_ylabel("force along the ramp (N)")
+    ax.grid(alpha=0.3)
+    if title:
+        ax.set_title(title, fontsize=9)
+    return save(fig, path)

@@ -24,6 +24,7 @@ class Prediction:
     folds: list  # per interface: measured figures (measure.fold_figures) or None
     thickness: float  # thickness used (mm)
     contact: object = None  # contact.ContactReport at the end state, or None without contact or loads
+    external: object = None  # the solver's contact.External (contact, forces, pins), or None
 
 
 @dataclass(frozen=True)
@@ -31,9 +32,10 @@ class Actions:
     """Contact and loads of a prediction. self_contact: penalty between non-neighbouring parts at the
     thickness; stiffness: contact pressure stiffness in mu t / t^2 (continued tenfold up to 1000x while
     a contact sinks deeper than a quarter of t); exclusion: neighbours on the flat sheet within
-    exclusion * t / min(lambda) never touch; plane: (point, normal) 6 numbers; sphere: (centre, radius) 4
-    numbers; density: g/cm^3 for gravity along -z (0 = none); force: (x, y, fx, fy, fz) at the node
-    nearest the reference point (x, y), N; pin: (x, y, r), the nodes within r of (x, y) held."""
+    exclusion * t / min(lambda) never touch; plane: (point, normal) 6 numbers per plane; sphere: (centre,
+    radius) 4 numbers per sphere; density: g/cm^3 for gravity along -z (0 = none); force: (x, y, fx, fy,
+    fz) per force, at the node nearest the reference point (x, y), N; pin: (x, y, r) per disc, the nodes
+    within r of (x, y) held. Several items are given one after the other in the same flat tuple."""
 
     self_contact: bool = False
     stiffness: float = 1.0
@@ -140,7 +142,7 @@ def predict(
             res = r
     fields = en.cell_fields(model, res.target, res.X)
     report = extra.contact.report(res.X) if extra is not None and extra.contact is not None else None
-    return Prediction(m, res, fields, _measure_folds(field, m, res), t, report)
+    return Prediction(m, res, fields, _measure_folds(field, m, res), t, report, extra)
 
 
 def _schedule_progress(progress, j: int, n: int):
@@ -150,18 +152,53 @@ def _schedule_progress(progress, j: int, n: int):
     return lambda msg: progress(f"schedule {j + 1} of {n}: {msg}")
 
 
+def _chunks(values, n: int):
+    """A flat list of numbers as consecutive items of n numbers (several planes, spheres, forces, pins)."""
+    v = np.asarray(values, float)
+    return v.reshape(-1, n) if len(v) else np.zeros((0, n))
+
+
+def _obstacles(a: Actions) -> list:
+    from fabkit.shell import contact as ct
+
+    obstacles = []
+    for pl in _chunks(a.plane, 6):
+        nrm = pl[3:]
+        if not np.linalg.norm(nrm) > 0:
+            raise ParameterError("plane", "the normal must be nonzero")
+        obstacles.append(ct.Plane(pl[:3].copy(), nrm / np.linalg.norm(nrm)))
+    for sp in _chunks(a.sphere, 4):
+        obstacles.append(ct.Sphere(sp[:3].copy(), float(sp[3])))
+    return obstacles
+
+
+def _nodal_forces(a: Actions, m, t: float):
+    """Gravity on the sheet plus the point forces (each at the node nearest its reference point), or None."""
+    from fabkit.shell import contact as ct
+
+    forces = ct.gravity_forces(m.points, m.triangles, t, a.density) if a.density else None
+    for fo in _chunks(a.force, 5):
+        i = int(np.argmin(np.hypot(*(m.points - fo[:2]).T)))
+        forces = np.zeros((len(m.points), 3)) if forces is None else forces
+        forces[i] += fo[2:]
+    return forces
+
+
+def _pins(a: Actions, m):
+    pinned = None
+    for x, y, r in _chunks(a.pin, 3):
+        disc = np.hypot(*(m.points - (x, y)).T) <= r
+        if not np.any(disc):
+            raise ParameterError("pin", f"no node within {r:g} mm of ({x:g}, {y:g})")
+        pinned = disc if pinned is None else pinned | disc
+    return pinned
+
+
 def _external(a: Actions, m, t: float, mu: float, lam_min: float):
     """The solver's External (contact, forces, pins) for the actions a on mesh m."""
     from fabkit.shell import contact as ct
 
-    obstacles = []
-    if a.plane:
-        nrm = np.asarray(a.plane[3:], float)
-        if not np.linalg.norm(nrm) > 0:
-            raise ParameterError("plane", "the normal must be nonzero")
-        obstacles.append(ct.Plane(np.asarray(a.plane[:3], float), nrm / np.linalg.norm(nrm)))
-    if a.sphere:
-        obstacles.append(ct.Sphere(np.asarray(a.sphere[:3], float), float(a.sphere[3])))
+    obstacles = _obstacles(a)
     contact = None
     if a.self_contact or obstacles:
         contact = ct.Contact(
@@ -173,14 +210,4 @@ def _external(a: Actions, m, t: float, mu: float, lam_min: float):
             self_contact=a.self_contact,
             obstacles=obstacles,
         )
-    forces = ct.gravity_forces(m.points, m.triangles, t, a.density) if a.density else None
-    if a.force:
-        i = int(np.argmin(np.hypot(*(m.points - np.asarray(a.force[:2])).T)))
-        forces = np.zeros((len(m.points), 3)) if forces is None else forces
-        forces[i] += np.asarray(a.force[2:], float)
-    pinned = None
-    if a.pin:
-        pinned = np.hypot(*(m.points - np.asarray(a.pin[:2])).T) <= a.pin[2]
-        if not np.any(pinned):
-            raise ParameterError("pin", f"no node within {a.pin[2]:g} mm of ({a.pin[0]:g}, {a.pin[1]:g})")
-    return ct.External(len(m.points), contact, forces, pinned)
+    return ct.External(len(m.points), contact, _nodal_forces(a, m, t), _pins(a, m))

@@ -28,11 +28,15 @@ class Obstacles:
         (),
         lo=-1e4,
         hi=1e4,
-        items=(0, 6),
-        doc="a rigid plane: point x, y, z and normal (towards the sheet), mm",
+        items=(0, 6, 12, 18, 24),
+        doc="rigid planes: point x, y, z and normal (towards the sheet), mm; 6 numbers per plane",
     )
     sphere: tuple[float, ...] = setting(
-        (), lo=-1e4, hi=1e4, items=(0, 4), doc="a rigid sphere: centre x, y, z and radius, mm"
+        (),
+        lo=-1e4,
+        hi=1e4,
+        items=(0, 4, 8, 12, 16),
+        doc="rigid spheres: centre x, y, z and radius, mm; 4 numbers per sphere",
     )
 
 
@@ -43,11 +47,48 @@ class Loads:
         (),
         lo=-1e4,
         hi=1e4,
-        items=(0, 5),
-        doc="a point force: reference x, y (mm; the nearest node) and fx, fy, fz (N)",
+        items=(0, 5, 10, 15, 20),
+        doc="point forces: reference x, y (mm; the nearest node) and fx, fy, fz (N); 5 numbers per force",
     )
     pin: tuple[float, ...] = setting(
-        (), lo=-1e4, hi=1e4, items=(0, 3), doc="hold the nodes within r of reference x, y: x, y, r (mm)"
+        (),
+        lo=-1e4,
+        hi=1e4,
+        items=(0, 3, 6, 9, 12),
+        doc="hold the nodes within r of reference x, y: x, y, r (mm); 3 numbers per disc",
+    )
+
+
+@dataclass(frozen=True, kw_only=True)
+class Ramp:
+    move: str = setting(
+        "none",
+        choices=("none", "grip", "sphere", "force"),
+        doc="after actuation: move the grip nodes (tensile test), the first sphere (holding test), or "
+        "raise a force on the grip nodes; the hold nodes stay where actuation left them",
+    )
+    hold: tuple[float, ...] = setting(
+        (), lo=-1e4, hi=1e4, items=(0, 3), doc="clamped region: reference x, y, r (mm)"
+    )
+    grip: tuple[float, ...] = setting(
+        (), lo=-1e4, hi=1e4, items=(0, 3), doc="moved (grip) or loaded (force) region: reference x, y, r (mm)"
+    )
+    distance: float = setting(
+        1.0, lo=-1e3, hi=1e3, doc="travel along the direction, mm (move: force: the largest total force, N)"
+    )
+    direction: tuple[float, ...] = setting(
+        (),
+        lo=-1,
+        hi=1,
+        items=(0, 3),
+        doc="ramp direction; empty: from the hold region towards the grip region or the sphere",
+    )
+    steps: int = setting(10, lo=1, hi=200, doc="equilibria along the ramp")
+    sheet_density: float = setting(
+        1.2, gt=0, hi=100, doc="sheet density (g/cm^3) for its own weight in simulate.held_weight"
+    )
+    object_density: float = setting(
+        0.0, lo=0, hi=100, doc="density of the moved sphere (g/cm^3): is its weight held? (0 = not asked)"
     )
 
 
@@ -92,25 +133,53 @@ class Settings:
     contact_stiffness: float = setting(
         1.0, lo=1e-3, hi=1e6, doc="contact pressure stiffness in mu / t (raised tenfold while contacts sink)"
     )
-    obstacles: Obstacles = setting(Obstacles(), doc="rigid frictionless obstacles")
-    loads: Loads = setting(Loads(), doc="gravity, a point force, pinned nodes")
+    obstacles: Obstacles = setting(Obstacles(), doc="rigid frictionless obstacles (lists)")
+    loads: Loads = setting(Loads(), doc="gravity, point forces, pinned nodes")
+    ramp: Ramp = setting(Ramp(), doc="a quasi-static load ramp after actuation (load_curve.csv/png)")
 
 
 def check(recipe, settings: Settings) -> None:
-    ld = settings.loads
-    if ld.pin and not ld.pin[2] > 0:
-        raise SpecError("simulate.loads.pin", f"got radius {ld.pin[2]!r}; must be > 0")
-    if settings.obstacles.sphere and not settings.obstacles.sphere[3] > 0:
-        raise SpecError(
-            "simulate.obstacles.sphere", f"got radius {settings.obstacles.sphere[3]!r}; must be > 0"
-        )
-    plane = settings.obstacles.plane
-    if plane and not any(plane[3:]):
-        raise SpecError("simulate.obstacles.plane", "the normal (last three numbers) must be nonzero")
-    if (ld.density or ld.force) and not (ld.pin or plane):
+    ld, ob = settings.loads, settings.obstacles
+    for j, (x, y, r) in enumerate(np.reshape(ld.pin, (-1, 3))):
+        if not r > 0:
+            raise SpecError("simulate.loads.pin", f"got radius {r!r} (disc {j + 1}); must be > 0")
+    for j, sp in enumerate(np.reshape(ob.sphere, (-1, 4))):
+        if not sp[3] > 0:
+            raise SpecError(
+                "simulate.obstacles.sphere", f"got radius {sp[3]!r} (sphere {j + 1}); must be > 0"
+            )
+    for j, pl in enumerate(np.reshape(ob.plane, (-1, 6))):
+        if not np.any(pl[3:]):
+            raise SpecError(
+                "simulate.obstacles.plane", f"plane {j + 1}: the normal (last three numbers) must be nonzero"
+            )
+    if (ld.density or ld.force) and not (ld.pin or ob.plane):
         raise SpecError(
             "simulate.loads", "gravity or a force needs something to hold the sheet: a pin or a plane"
         )
+    _check_ramp(settings)
+
+
+def _check_ramp(settings: Settings) -> None:
+    rp = settings.ramp
+    if rp.move == "none":
+        return
+    if rp.move in ("grip", "force") and not rp.grip:
+        raise SpecError("simulate.ramp.grip", f"move: {rp.move} needs a grip region [x, y, r]")
+    if rp.move == "sphere" and not settings.obstacles.sphere:
+        raise SpecError("simulate.ramp.move", "move: sphere needs a sphere in simulate.obstacles.sphere")
+    for key in ("hold", "grip"):
+        disc = getattr(rp, key)
+        if disc and not disc[2] > 0:
+            raise SpecError(f"simulate.ramp.{key}", f"got radius {disc[2]!r}; must be > 0")
+    if rp.direction and not any(rp.direction):
+        raise SpecError("simulate.ramp.direction", "must be nonzero")
+    if not rp.direction and not rp.hold:
+        raise SpecError(
+            "simulate.ramp", "give a direction or a hold region (the default direction starts there)"
+        )
+    if rp.distance == 0:
+        raise SpecError("simulate.ramp.distance", "must be nonzero")
 
 
 def _theory(field, thickness: float, shear_modulus: float):
@@ -179,6 +248,8 @@ def run(ctx: Run, settings: Settings) -> StageResult:
     }
     if pred.contact is not None:
         summary["contact"] = _contact_summary(pred)
+    if st.ramp.move != "none":
+        files += _load_ramp(ctx, st, pred, summary, (lp, lt, mu))
     theory = _theory(field, pred.thickness, mu)
     if theory is not None:
         summary["theory"] = theory
@@ -198,6 +269,11 @@ SHELL_KEYS = {
     "perturbation": "simulate.perturbation",
     "pin": "simulate.loads.pin",
     "plane": "simulate.obstacles.plane",
+    "move": "simulate.ramp.move",
+    "hold": "simulate.ramp.hold",
+    "grip": "simulate.ramp.grip",
+    "direction": "simulate.ramp.direction",
+    "steps": "simulate.ramp.steps",
 }
 
 
@@ -214,6 +290,63 @@ def _actions(st: Settings):
         force=tuple(ld.force),
         pin=tuple(ld.pin),
     )
+
+
+def _load_ramp(ctx: Run, st: Settings, pred, summary: dict, material) -> list[str]:
+    """The load ramp after actuation: load_curve.csv/png, simulate.load_curve (and held_weight)."""
+    from fabkit.io.common import write_csv
+    from fabkit.shell import experiments as ex
+    from fabkit.stages.toolpath import prefixed
+
+    rp = st.ramp
+    ramp = ex.Ramp(
+        rp.move, rp.distance, rp.steps, tuple(rp.hold), tuple(rp.grip), tuple(rp.direction), st.tol
+    )
+    with recipe_keys(SHELL_KEYS):
+        curve = ex.run_ramp(pred, *material, ramp, pred.external, progress=prefixed(ctx.progress, "ramp"))
+    out = ctx.out
+    files = [
+        write_csv(
+            out / "load_curve.csv",
+            ["displacement_mm", "force_N", "converged", "contacts"],
+            [curve.displacement, curve.force, curve.converged.astype(int), curve.contacts],
+        )
+    ]
+    summary["load_curve"] = ex.summary(curve)
+    if rp.move == "sphere":
+        summary["held_weight"] = _held_weight(ctx, st, pred, curve)
+    if st.plot:
+        from fabkit.io.plots_shell import plot_load_curve
+
+        files.append(plot_load_curve(out / "load_curve.png", curve, f"{ctx.recipe.name}: {rp.move} ramp"))
+    if "vtk" in st.formats:
+        files.append(_write_vtk(out / "load_end.vtk", ctx.recipe.name, pred, curve.X, "end of the load ramp"))
+    return files
+
+
+def _held_weight(ctx: Run, st: Settings, pred, curve) -> dict:
+    """Largest weight the sheet holds the sphere against (the ramp's peak force), and ratios."""
+    from fabkit.shell.contact import node_areas
+
+    g = 9.81
+    sheet_g = st.ramp.sheet_density * float(node_areas(pred.mesh.points, pred.mesh.triangles).sum())
+    sheet_g *= float(ctx.recipe.fold.thickness) * 1e-3  # g/cm^3 * mm^3 -> g
+    peak = float(curve.force[curve.peak])
+    held_g = max(peak, 0.0) / g * 1e3
+    out = {
+        "peak_force": peak,
+        "held_grams": held_g,
+        "sheet_grams": sheet_g,
+        "ratio": held_g / sheet_g,
+        "escaped": bool(curve.contacts[-1] == 0),
+        "model": "frictionless contact: the sphere is held only by the closed geometry and the sheet's "
+        "elasticity (caging); friction would add to it",
+    }
+    if st.ramp.object_density:
+        r = float(st.obstacles.sphere[3])
+        obj = st.ramp.object_density * 4.0 / 3.0 * np.pi * r**3 * 1e-3
+        out.update(object_grams=obj, object_held=bool(held_g >= obj), object_ratio=obj / sheet_g)
+    return out
 
 
 def _contact_summary(pred) -> dict | None:
@@ -233,19 +366,35 @@ def _write_meshes(out, name: str, pred, formats) -> list[str]:
     files = []
     for fmt in formats:
         if fmt == "vtk":
-            from fabkit.io.vtk import write_vtk
-
-            reference = {"reference": np.column_stack([m.points, np.zeros(len(m.points))])}
-            files.append(
-                write_vtk(
-                    out / "shell.vtk", X, m.triangles, pred.fields, reference, title=f"fabkit simulate {name}"
-                )
-            )
+            files.append(_write_vtk(out / "shell.vtk", name, pred, X, None))
         else:
             from fabkit.io.mesh import write_mesh
 
             files.append(write_mesh(out / f"shell.{fmt}", X, m.triangles, fmt))
     return files
+
+
+def _write_vtk(path, name: str, pred, X, state) -> str:
+    """VTK of the sheet at X: cell fields, reference positions and, with contact or loads, the contact
+    force on every node (N) and its number of self-contact pairs (as the vertex of a pair).
+    state: None for the actuated shape (pred's fields), else a title for another state of the mesh."""
+    from fabkit.io.vtk import write_vtk
+
+    m = pred.mesh
+    points = {"reference": np.column_stack([m.points, np.zeros(len(m.points))])}
+    fields = pred.fields
+    rep = pred.contact
+    if state is not None:
+        from fabkit.shell.energy import cell_fields
+
+        fields = cell_fields(pred.result.model, pred.result.target, X)
+        ext = pred.external
+        rep = ext.contact.report(X) if ext is not None and ext.contact is not None else None
+    if rep is not None:
+        points["contact_force"] = rep.forces
+        points["contact_pairs"] = np.bincount(rep.pairs[:, 0], minlength=len(X)).astype(float)
+    title = f"fabkit simulate {name}" + (f": {state}" if state else "")
+    return write_vtk(path, X, m.triangles, fields, points, title=title)
 
 
 def _fold_rows(pred) -> list[dict]:

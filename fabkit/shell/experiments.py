@@ -1,0 +1,334 @@
+"""Quasi-static load ramps on an actuated shell: tensile tests, holding tests, force ramps.
+
+A ramp starts from an actuated equilibrium (a `predict` result), clamps the `hold` nodes where they are
+and then, step by step, either moves the `grip` nodes (a clamp: their positions are prescribed, so the
+grip also holds their rotation), moves an obstacle (a sphere pulled out of a gripper), or raises a
+force spread over the grip nodes; after each increment the sheet is brought back to equilibrium at full
+actuation by the same Newton solver. Displacement control follows a curve through its peak (a force-
+controlled ramp jumps at a limit point), so tensile and holding tests move things and read forces.
+
+Forces: the reaction on clamped nodes is the gradient of the total energy there (N, energies in mJ with
+positions in mm); the force to hold a moved sphere is minus the gradient of its contact penalty summed
+over the sheet. Both are reported along the ramp's direction, positive when the sheet resists.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fabkit.parameters import ParameterError
+from fabkit.results import Outcome
+from fabkit.shell import contact as ct
+from fabkit.shell import energy as en
+from fabkit.shell import solver
+
+MOVES = ("grip", "sphere", "force")
+
+
+@dataclass(frozen=True)
+class Ramp:
+    """move 'grip': the grip nodes travel `distance` mm along `direction`; 'sphere': the first sphere
+    obstacle does; 'force': a total force rising to `distance` N along `direction` is shared by the grip
+    nodes. hold, grip: (x, y, r) discs on the reference sheet. direction: unit vector, or empty for the
+    default: grip away from hold (the chord of the actuated sheet), or sphere away from hold."""
+
+    move: str
+    distance: float
+    steps: int = 10
+    hold: tuple = ()
+    grip: tuple = ()
+    direction: tuple = ()
+    tol: float = 1e-6
+    max_newton: int = 200
+    bisections: int = 3  # halvings of a step whose solve fails
+
+
+@dataclass(kw_only=True)
+class LoadCurve(Outcome):
+    """Per ramp state (the actuated start first): the travel along the direction (mm; for a force ramp,
+    the grip's mean displacement), the force along it (N), whether that state converged and the number
+    of contacts. X: the last state; direction: the unit ramp direction."""
+
+    move: str
+    displacement: np.ndarray
+    force: np.ndarray
+    converged: np.ndarray
+    contacts: np.ndarray
+    direction: np.ndarray
+    X: np.ndarray
+    states: list = field(default_factory=list)  # positions of every state (kept when asked)
+
+    @property
+    def peak(self) -> int:
+        """Index of the largest force."""
+        return int(np.argmax(self.force))
+
+    def stiffness(self) -> float:
+        """Initial slope dF/du (N/mm), from the first ramp step."""
+        du = self.displacement[1] - self.displacement[0] if len(self.force) > 1 else 0.0
+        return float((self.force[1] - self.force[0]) / du) if du else float("nan")
+
+
+def region(points, disc, name: str) -> np.ndarray:
+    """Nodes within r of (x, y) on the reference sheet, as a mask; at least one."""
+    x, y, r = (float(v) for v in disc)
+    mask = np.hypot(points[:, 0] - x, points[:, 1] - y) <= r
+    if not np.any(mask):
+        raise ParameterError(name, f"no node within {r:g} mm of ({x:g}, {y:g})")
+    return mask
+
+
+def _unit(v, name: str) -> np.ndarray:
+    v = np.asarray(v, float)
+    n = float(np.linalg.norm(v))
+    if not n > 0:
+        raise ParameterError(name, "the direction must be nonzero (give one, or a hold region apart from it)")
+    return v / n
+
+
+class _Setup:
+    """The fixed parts of a ramp: masks, direction, the sphere moved, the External of the solves."""
+
+    def __init__(self, pred, ramp: Ramp, extra):
+        pts, X = pred.mesh.points, pred.result.X
+        if ramp.move not in MOVES:
+            raise ParameterError("move", f"got {ramp.move!r}; allowed: {', '.join(MOVES)}")
+        n = len(pts)
+        self.hold = region(pts, ramp.hold, "hold") if ramp.hold else np.zeros(n, bool)
+        self.grip = region(pts, ramp.grip, "grip") if ramp.grip else np.zeros(n, bool)
+        if ramp.move != "sphere" and not np.any(self.grip):
+            raise ParameterError("grip", f"move {ramp.move!r} needs a grip region")
+        if np.any(self.hold & self.grip):
+            raise ParameterError("grip", "the grip and hold regions overlap")
+        contact = extra.contact if extra is not None else None
+        spheres = [o for o in (contact.obstacles if contact else ()) if isinstance(o, ct.Sphere)]
+        if ramp.move == "sphere" and not spheres:
+            raise ParameterError("move", "move 'sphere' needs a sphere obstacle")
+        self.sphere = spheres[0] if ramp.move == "sphere" else None
+        self.direction = self._direction(ramp, X)
+        pinned = self.hold | (self.grip if ramp.move == "grip" else False)
+        if extra is not None and extra.pinned is not None:
+            pinned = pinned | extra.pinned
+        base = None if extra is None else extra.forces
+        self.base_forces = np.zeros((n, 3)) if base is None else np.array(base, float)
+        self.extra = ct.External(n, contact, self.base_forces.copy(), pinned)
+
+    def _direction(self, ramp: Ramp, X) -> np.ndarray:
+        if ramp.direction:
+            return _unit(ramp.direction, "direction")
+        if not np.any(self.hold):
+            raise ParameterError("direction", "give a direction or a hold region")
+        start = X[self.hold].mean(axis=0)
+        end = self.sphere.centre if self.sphere is not None else X[self.grip].mean(axis=0)
+        return _unit(end - start, "direction")
+
+
+def _solve(pred, lam, mu, X0, extra, ramp: Ramp):
+    m = pred.mesh
+    return solver.solve(
+        pred.result.model,
+        lam[0],
+        lam[1],
+        pred.thickness,
+        mu,
+        load_steps=1,
+        tol=ramp.tol,
+        max_newton=ramp.max_newton,
+        points=m.points,
+        X0=X0,
+        extra=extra,
+    )
+
+
+def _reaction(pred, setup: _Setup, X) -> float:
+    """Force along the ramp direction that holds the moved item where it is (N)."""
+    if setup.sphere is not None:
+        c = setup.extra.contact
+        k = next(i for i, o in enumerate(c.obstacles) if o is setup.sphere)
+        g = c._obstacle_terms(X)[k][2].sum(axis=0)
+        return float(-g @ setup.direction)
+    _, gs = en.gradient(pred.result.model, pred.result.target, X)
+    _, gx = setup.extra.gradient(X)
+    return float((gs + gx)[setup.grip].sum(axis=0) @ setup.direction)
+
+
+def _apply(setup: _Setup, ramp: Ramp, X, level: float):
+    """Positions with the moved item at ramp level `level` (mm or N), from the state X."""
+    X = X.copy()
+    if ramp.move == "grip":
+        X[setup.grip] = setup.grip_start + level * setup.direction
+    elif ramp.move == "sphere":
+        setup.sphere.centre = setup.sphere_start + level * setup.direction
+    else:
+        share = level / int(setup.grip.sum())
+        setup.extra.forces = setup.base_forces + np.outer(setup.grip, share * setup.direction)
+    return X
+
+
+def _contacts(setup: _Setup, X) -> int:
+    """Nodes touching the moved sphere; else self-contact pairs plus nodes touching an obstacle."""
+    c = setup.extra.contact
+    if c is None:
+        return 0
+    if setup.sphere is not None:
+        k = next(i for i, o in enumerate(c.obstacles) if o is setup.sphere)
+        return int(len(c._obstacle_terms(X)[k][0]))
+    rep = c.report(X)
+    return int(len(rep.pairs) + np.count_nonzero(np.linalg.norm(rep.forces, axis=1)))
+
+
+def _advance(pred, lam, mu, setup, ramp, X, lo: float, hi: float, depth: int):
+    """Equilibrium at level hi from the equilibrium X at level lo, halving the step when a solve fails:
+    (positions, converged)."""
+    r = _solve(pred, lam, mu, _apply(setup, ramp, X, hi), setup.extra, ramp)
+    if r.success or depth >= ramp.bisections:
+        return r.X, r.success
+    mid = 0.5 * (lo + hi)
+    Xm, ok = _advance(pred, lam, mu, setup, ramp, X, lo, mid, depth + 1)
+    if not ok:
+        return Xm, False
+    return _advance(pred, lam, mu, setup, ramp, Xm, mid, hi, depth + 1)
+
+
+def run_ramp(
+    pred, lam_par: float, lam_perp: float, mu: float, ramp: Ramp, extra=None, *, keep=False, progress=None
+):
+    """Ramp from the actuated prediction `pred` (mesh, result); extra: the prediction's External (contact,
+    loads) or None. Stops early when a moved sphere has escaped (no contact and no force after a
+    peak). keep: also return every state's positions; progress(msg), when given, is told each state."""
+    import time
+
+    t0 = time.perf_counter()
+    if not ramp.steps >= 1:
+        raise ParameterError("steps", f"got {ramp.steps!r}; must be >= 1")
+    setup = _Setup(pred, ramp, extra)
+    X = pred.result.X.copy()
+    setup.grip_start = X[setup.grip].copy()
+    setup.sphere_start = None if setup.sphere is None else np.array(setup.sphere.centre, float)
+    lam = (lam_par, lam_perp)
+    levels = np.linspace(0.0, ramp.distance, ramp.steps + 1)
+    rows = [(0.0, _reaction(pred, setup, X), True, _contacts(setup, X))]
+    states = [X.copy()] if keep else []
+    ok = True
+    for lo, hi in zip(levels[:-1], levels[1:]):
+        X, ok = _advance(pred, lam, mu, setup, ramp, X, lo, hi, 0)
+        rows.append((_travel(setup, ramp, X, hi), _reaction(pred, setup, X), ok, _contacts(setup, X)))
+        if progress is not None:
+            progress(f"state {len(rows) - 1} of {ramp.steps}: level {hi:.4g}, force {rows[-1][1]:.4g} N")
+        if keep:
+            states.append(X.copy())
+        if not ok or _escaped(setup, rows):
+            break
+    u, f, conv, nc = (np.array(c) for c in zip(*rows))
+    if ramp.move == "force":
+        f = levels[: len(u)].astype(float)
+    return LoadCurve(
+        success=bool(ok),
+        message="converged" if ok else f"no equilibrium past level {u[-1]:.4g}",
+        iterations=len(u) - 1,
+        seconds=time.perf_counter() - t0,
+        move=ramp.move,
+        displacement=u,
+        force=f,
+        converged=conv.astype(bool),
+        contacts=nc.astype(int),
+        direction=setup.direction,
+        X=X,
+        states=states,
+    )
+
+
+def _travel(setup: _Setup, ramp: Ramp, X, level: float) -> float:
+    """How far the moved item has gone along the direction: its level, or the grip's mean displacement
+    under a force ramp."""
+    if ramp.move != "force":
+        return float(level)
+    return float((X[setup.grip] - setup.grip_start).mean(axis=0) @ setup.direction)
+
+
+def _escaped(setup: _Setup, rows) -> bool:
+    """A moved sphere has left the sheet: it touched earlier and now neither touches nor is held."""
+    if setup.sphere is None or len(rows) < 2:
+        return False
+    peak = max(abs(r[1]) for r in rows)
+    return rows[-1][3] == 0 and peak > 0 and abs(rows[-1][1]) <= 1e-9 * max(peak, 1e-300)
+
+
+def summary(curve: LoadCurve) -> dict:
+    """The figures of a load curve: peak force and where, initial stiffness, the end."""
+    i = curve.peak
+    drop = float(curve.force[-1]) < 0.9 * float(curve.force[i]) and i < len(curve.force) - 1
+    return {
+        "move": curve.move,
+        "states": int(len(curve.force)),
+        "success": bool(curve.success),
+        "peak_force": float(curve.force[i]),
+        "peak_displacement": float(curve.displacement[i]),
+        "stiffness": curve.stiffness(),
+        "final_force": float(curve.force[-1]),
+        "final_displacement": float(curve.displacement[-1]),
+        "force_drops_after_peak": bool(drop),
+        "seconds": round(curve.seconds, 3),
+    }
+
+
+# ----------------------------------------------------------------------------- tensile test of a fold strip
+def _line_nodes(pred) -> np.ndarray:
+    """Nodes of the first interface (the fold line) in order along it."""
+    chain = np.asarray(pred.mesh.interfaces[0])
+    pts = pred.mesh.points[chain]
+    return (
+        chain[np.argsort(pts[:, 0])]
+        if np.ptp(pts[:, 0]) >= np.ptp(pts[:, 1])
+        else chain[np.argsort(pts[:, 1])]
+    )
+
+
+def line_figures(X, line) -> tuple[float, float, float, float]:
+    """(length, end-to-end chord, out-of-plane deviation: rms distance to the best-fit plane, curvature of
+    the best-fit circle) of the fold line at positions X."""
+    from fabkit.shell.measure import fit_circle
+
+    P = X[line]
+    length = float(np.sum(np.linalg.norm(np.diff(P, axis=0), axis=1)))
+    chord = float(np.linalg.norm(P[-1] - P[0]))
+    _, radius, _, dev = fit_circle(P)
+    return length, chord, dev, 1.0 / radius if radius > 0 else float("inf")
+
+
+def tensile(pred, lam_par, lam_perp, mu, *, tether: float = 1.0, overshoot: float = 0.05, steps: int = 10):
+    """Pull a fold strip end to end, as the paper's tensile tests on paper folds did: discs of radius
+    `tether` at the two ends of the fold line (reference) are held and moved apart along their chord
+    until the fold line is straight plus `overshoot` of its length. Returns the load curve and per state
+    the fold line's (length, chord, out-of-plane deviation, curvature)."""
+    line = _line_nodes(pred)
+    a, b = pred.mesh.points[line[0]], pred.mesh.points[line[-1]]
+    length, chord, _, _ = line_figures(pred.result.X, line)
+    travel = length - chord + overshoot * length
+    ramp = Ramp("grip", travel, steps, hold=(a[0], a[1], tether), grip=(b[0], b[1], tether))
+    curve = run_ramp(pred, lam_par, lam_perp, mu, ramp, pred.external, keep=True)
+    return curve, np.array([line_figures(X, line) for X in curve.states])
+
+
+def tensile_figures(curve: LoadCurve, line: np.ndarray, buckle: float = 0.02) -> dict:
+    """Figures of a tensile test: initial stiffness (N/mm), force when the fold line is straight (chord =
+    length, interpolated), and the buckling load: the force at the first state whose fold line leaves its
+    plane by more than `buckle` of its length (rms) more than it started, None if it never does."""
+    straight = line[:, 1] / line[:, 0]
+    f_straight = float("nan")
+    j = np.flatnonzero(straight >= 1.0)
+    if len(j) and j[0] > 0:
+        i = j[0]
+        w = (1.0 - straight[i - 1]) / (straight[i] - straight[i - 1])
+        f_straight = float(curve.force[i - 1] + w * (curve.force[i] - curve.force[i - 1]))
+    dev = (line[:, 2] - line[0, 2]) / line[:, 0]
+    out = np.flatnonzero(dev > buckle)
+    return {
+        "stiffness": curve.stiffness(),
+        "force_straight": f_straight,
+        "peak_force": float(curve.force.max()),
+        "buckling_load": float(curve.force[out[0]]) if len(out) else None,
+        "buckling_travel": float(curve.displacement[out[0]]) if len(out) else None,
+    }

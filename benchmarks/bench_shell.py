@@ -179,13 +179,45 @@ def contact(quick):
         print(f"{name:14s} " + " ".join(f"{x!s:>9s}" for x in row))
 
 
+def tensile_classes(quick):
+    print(
+        "\n## Tensile tests of the four classes (LCE strips w = 5 mm, L = 10 mm, toluene, t = 0.4,"
+        " mu = 1 MPa; 1 mm tethers at the fold-line ends pulled apart until the line's slack + 5 % is taken up)"
+    )
+    from fabkit.shell.experiments import tensile, tensile_figures
+
+    head = ("class", "tris", "k0/kb", "k0 N/mm", "lock mm", "lock N", "locked N/mm", "end mm", "end N")
+    head += ("chord/len", "out-of-plane", "buckle N", "s")
+    print(" ".join(f"{x:>11s}" for x in head))
+    h, steps = (1.2, 5) if quick else (0.7, 10)
+    for cls in ("S+", "S-", "A+", "A-"):
+        t0 = time.perf_counter()
+        f = strip(cls, *TOLUENE, 5.0, 10.0)
+        p = predict(f, *TOLUENE, 0.4, 1.0, mesh_size=h)
+        curve, line = tensile(p, *TOLUENE, 1.0, steps=steps)
+        fig = tensile_figures(curve, line, max(map(abs, f.fold_kappa_g)))
+        keys = ("kappa_over_bound", "stiffness", "lock_travel", "lock_force", "locked_stiffness")
+        keys += ("end_travel", "end_force", "end_straightness", "max_out_of_plane")
+        row = [cls, str(len(p.mesh.triangles))] + [f"{fig[k]:.4g}" for k in keys]
+        row += [f"{fig['buckling_load']:.3g}" if fig["buckling_load"] is not None else "none"]
+        row += [f"{time.perf_counter() - t0:.1f}" + ("" if curve.success else " (not converged)")]
+        print(" ".join(f"{x:>11s}" for x in row))
+    print(
+        "(k0/kb: actuated fold-line curvature over the kinematic bound max|kappa_g|; lock: where it"
+        " reaches the bound; out-of-plane: rms distance of the fold line to its plane / its length; buckle: > 2 %)"
+    )
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="reduced version (a few seconds)")
-    ap.add_argument("--only", choices=("speed", "contact", "cones", "strips", "thickness", "convergence"))
+    ap.add_argument(
+        "--only",
+        choices=("speed", "contact", "cones", "strips", "thickness", "convergence", "tensile_classes"),
+    )
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
-    for part in (speed, contact, cones, strips, thickness, convergence):
+    for part in (speed, contact, cones, strips, thickness, convergence, tensile_classes):
         if a.only in (None, part.__name__):
             part(a.quick)
     print(f"\ntotal {time.perf_counter() - t0:.1f} s")

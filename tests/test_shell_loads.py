@@ -50,3 +50,28 @@ def test_force_ramp_moves_the_grip_as_the_displacement_ramp_needs():
     assert 0.7 < k / d.stiffness() <= 1.0 + 1e-6
     s = summary(c)
     assert s["peak_force"] == pytest.approx(0.01) and s["move"] == "force"
+
+
+def test_tensile_tests_of_the_four_classes_order_as_found():
+    """End-to-end pulls of the four LCE strips (toluene, w = 5 mm, L = 10 mm): positive folds, with the
+    longer (stretched) fold line, take the most force once their slack is taken up, S+ above A+, and A+
+    above A- as in the paper's tests on paper folds; S- actuates flat-folded (at its kinematic bound), the
+    asymmetric and S+ folds above it. benchmarks/bench_shell.py --only tensile_classes prints the table."""
+    from shell_patterns import strip
+
+    from fabkit.shell.experiments import tensile, tensile_figures
+
+    lam = (0.9, 2.4)
+    figs = {}
+    for cls in ("S+", "S-", "A+", "A-"):
+        f = strip(cls, *lam, 5.0, 10.0)
+        p = predict(f, *lam, 0.4, 1.0, mesh_size=1.2)
+        curve, line = tensile(p, *lam, 1.0, steps=4)
+        assert curve.success and np.all(np.diff(curve.force) > 0)
+        figs[cls] = tensile_figures(curve, line, max(map(abs, f.fold_kappa_g)))
+    end = {c: v["end_force"] for c, v in figs.items()}
+    assert end["S+"] > end["A+"] > end["A-"] > end["S-"] > 0
+    assert abs(figs["S-"]["kappa_over_bound"] - 1) < 0.05
+    for c in ("S+", "A+"):  # curved beyond the bound: they unbend first, then lock and stretch
+        assert figs[c]["kappa_over_bound"] > 1.2
+        assert figs[c]["locked_stiffness"] > 5 * figs[c]["stiffness"]

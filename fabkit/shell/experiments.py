@@ -312,23 +312,43 @@ def tensile(pred, lam_par, lam_perp, mu, *, tether: float = 1.0, overshoot: floa
     return curve, np.array([line_figures(X, line) for X in curve.states])
 
 
-def tensile_figures(curve: LoadCurve, line: np.ndarray, buckle: float = 0.02) -> dict:
-    """Figures of a tensile test: initial stiffness (N/mm), force when the fold line is straight (chord =
-    length, interpolated), and the buckling load: the force at the first state whose fold line leaves its
-    plane by more than `buckle` of its length (rms) more than it started, None if it never does."""
-    straight = line[:, 1] / line[:, 0]
-    f_straight = float("nan")
-    j = np.flatnonzero(straight >= 1.0)
-    if len(j) and j[0] > 0:
-        i = j[0]
-        w = (1.0 - straight[i - 1]) / (straight[i] - straight[i - 1])
-        f_straight = float(curve.force[i - 1] + w * (curve.force[i] - curve.force[i - 1]))
+def _crossing(x, y, level: float) -> float:
+    """y where x first reaches `level` (x moving up through it or down through it), interpolated; nan if
+    it never does."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    side = np.sign(x - level)
+    j = np.flatnonzero(side != side[0])
+    if side[0] == 0:
+        return float(y[0])
+    if not len(j):
+        return float("nan")
+    i = j[0]
+    w = (level - x[i - 1]) / (x[i] - x[i - 1])
+    return float(y[i - 1] + w * (y[i] - y[i - 1]))
+
+
+def tensile_figures(curve: LoadCurve, line: np.ndarray, bound: float, buckle: float = 0.02) -> dict:
+    """Figures of a tensile test (line from `tensile`; bound: the kinematic bound max |kappa_g| of the
+    fold): initial stiffness (N/mm); the lock, where the fold line's curvature reaches the bound (an
+    isometry can unbend no further: travel and force there, and the stiffness from there to the end);
+    the force at the end; the buckling load: the force at the first state whose fold line leaves its
+    plane by more than `buckle` of its length (rms) beyond where it started, None if it never does."""
+    u, f = curve.displacement, curve.force
+    kb = line[:, 3] / bound
+    lock_u = _crossing(kb, u, 1.0) if kb[0] > 1.0 else 0.0
+    lock_f = _crossing(kb, f, 1.0) if kb[0] > 1.0 else 0.0
+    after = np.isfinite(lock_u) and u[-1] > lock_u
     dev = (line[:, 2] - line[0, 2]) / line[:, 0]
     out = np.flatnonzero(dev > buckle)
     return {
         "stiffness": curve.stiffness(),
-        "force_straight": f_straight,
-        "peak_force": float(curve.force.max()),
-        "buckling_load": float(curve.force[out[0]]) if len(out) else None,
-        "buckling_travel": float(curve.displacement[out[0]]) if len(out) else None,
+        "kappa_over_bound": float(kb[0]),
+        "lock_travel": lock_u,
+        "lock_force": lock_f,
+        "locked_stiffness": float((f[-1] - lock_f) / (u[-1] - lock_u)) if after else float("nan"),
+        "end_force": float(f[-1]),
+        "end_travel": float(u[-1]),
+        "end_straightness": float(line[-1, 1] / line[-1, 0]),
+        "max_out_of_plane": float(dev.max()),
+        "buckling_load": float(f[out[0]]) if len(out) else None,
     }

@@ -38,11 +38,13 @@ class DistanceRaster:
         # only offsets whose cell centre can lie within the cutoff of a point in the centre cell
         disc = np.hypot(oi, oj) <= cutoff / h + 0.75
         self.oi, self.oj = oi[disc], oj[disc]
+        self.reach = r  # no offset reaches further than r cells
+        self.oflat = self.oi * self.nx + self.oj
+        self.xs = self.x0 + (np.arange(self.nx) + 0.5) * self.h  # cell centres (as in centres())
+        self.ys = self.y0 + (np.arange(self.ny) + 0.5) * self.h
 
     def centres(self):
-        xs = self.x0 + (np.arange(self.nx) + 0.5) * self.h
-        ys = self.y0 + (np.arange(self.ny) + 0.5) * self.h
-        return np.meshgrid(xs, ys)
+        return np.meshgrid(self.xs, self.ys)
 
     def cell(self, p):
         """Row and column of the cell holding each point p (n, 2), clipped to the raster."""
@@ -59,34 +61,40 @@ class DistanceRaster:
         i = np.minimum(np.maximum(np.floor(fy).astype(int), 0), self.ny - 2)
         tx = np.minimum(np.maximum(fx - j, 0.0), 1.0)
         ty = np.minimum(np.maximum(fy - i, 0.0), 1.0)
-        d = self.d
-        return (d[i, j] * (1 - tx) + d[i, j + 1] * tx) * (1 - ty) + (
-            d[i + 1, j] * (1 - tx) + d[i + 1, j + 1] * tx
+        d, k = self.d.reshape(-1), i * self.nx + j
+        return (d.take(k) * (1 - tx) + d.take(k + 1) * tx) * (1 - ty) + (
+            d.take(k + self.nx) * (1 - tx) + d.take(k + self.nx + 1) * tx
         ) * ty
 
     def gradient(self, p):
         """Central-difference gradient of the bilinear distance at p."""
-        e = 0.5 * self.h
-        gx = self.sample(p + [e, 0.0]) - self.sample(p - [e, 0.0])
-        gy = self.sample(p + [0.0, e]) - self.sample(p - [0.0, e])
-        return np.column_stack([gx, gy]) / (2 * e)
+        return self.sample_with_gradient(p)[1]
+
+    def sample_with_gradient(self, p):
+        """(sample(p), gradient(p)) from one interpolation of the five stencil points."""
+        e, n = 0.5 * self.h, len(p)
+        s = self.sample(np.concatenate([p, p + [e, 0.0], p - [e, 0.0], p + [0.0, e], p - [0.0, e]]))
+        gx = s[n : 2 * n] - s[2 * n : 3 * n]
+        gy = s[3 * n : 4 * n] - s[4 * n :]
+        return s[:n], np.column_stack([gx, gy]) / (2 * e)
 
     def steerer(self, target, gain, max_turn):
         """Turn steps toward the distance `target` from the nearest accepted path: by
         clip(gain (target - D) / target, +-max_turn) away from it, only where the nearest path
         lies to the side (not ahead) and within the cutoff."""
+        near = 0.98 * self.cutoff
 
         def steer(q, dq):
-            D = self.sample(q)
-            g = self.gradient(q)
-            L = np.maximum(np.linalg.norm(dq, axis=1), 1e-300)
-            t = dq / L[:, None]
-            gp = g - np.sum(g * t, axis=1)[:, None] * t
-            gn = np.linalg.norm(gp, axis=1)
-            a = np.clip(gain * (target - D) / target, -max_turn, max_turn)
-            a = np.where((D < 0.98 * self.cutoff) & (gn > 0.5), a, 0.0)
+            D, g = self.sample_with_gradient(q)
+            L = np.maximum(np.sqrt(dq[:, 0] * dq[:, 0] + dq[:, 1] * dq[:, 1]), 1e-300)[:, None]
+            t = dq / L
+            gt = g * t
+            gp = g - ((gt[:, 0] + gt[:, 1]) + 0.0)[:, None] * t  # + 0.0: the signed zeros of np.sum
+            gn = np.sqrt(gp[:, 0] * gp[:, 0] + gp[:, 1] * gp[:, 1])
+            a = np.minimum(np.maximum(gain * (target - D) / target, -max_turn), max_turn)
+            a[~((D < near) & (gn > 0.5))] = 0.0
             side = gp / np.maximum(gn, 1e-300)[:, None]
-            return (np.cos(a)[:, None] * t + np.sin(a)[:, None] * side) * L[:, None]
+            return (np.cos(a)[:, None] * t + np.sin(a)[:, None] * side) * L
 
         return steer
 
@@ -96,6 +104,9 @@ class DistanceRaster:
         q = resample(path, 0.5 * self.h)
         ci = np.floor((q[:, 1] - self.y0) / self.h).astype(int)
         cj = np.floor((q[:, 0] - self.x0) / self.h).astype(int)
+        if self._disc_on_raster(ci, cj):
+            self._stamp_inside(q, ci, cj)
+            return
         ii = ci[:, None] + self.oi[None, :]
         jj = cj[:, None] + self.oj[None, :]
         ok = (ii >= 0) & (ii < self.ny) & (jj >= 0) & (jj < self.nx)
@@ -105,6 +116,21 @@ class DistanceRaster:
         ok &= dist < self.cutoff
         flat = (ii * self.nx + jj)[ok]
         np.minimum.at(self.d.reshape(-1), flat, dist[ok])
+
+    def _disc_on_raster(self, ci, cj) -> bool:
+        """Whether every offset of every cell (ci, cj) lies on the raster."""
+        r = self.reach
+        if len(ci) == 0:
+            return False
+        return min(ci.min(), cj.min()) >= r and ci.max() < self.ny - r and cj.max() < self.nx - r
+
+    def _stamp_inside(self, q, ci, cj):
+        """The stamp of points whose whole disc of offsets lies on the raster: centres from tables,
+        and no cutoff mask (a distance beyond the cutoff never lowers a cell: all start at it)."""
+        dx = self.xs[cj[:, None] + self.oj] - q[:, 0:1]
+        dist = np.hypot(dx, self.ys[ci[:, None] + self.oi] - q[:, 1:2])
+        flat = (ci * self.nx + cj)[:, None] + self.oflat
+        np.minimum.at(self.d.reshape(-1), flat.ravel(), dist.ravel())
 
 
 def outline_distance(ras: DistanceRaster, poly, offset):

@@ -1,4 +1,7 @@
-"""Streamline integration: RK4 on the headless director, all seeds at once, both ways."""
+"""Streamline integration: RK4 on the headless director, all seeds at once, both ways.
+
+The lanes (two per seed) are stepped in lockstep on compact arrays of the lanes still running, so
+a step costs a fixed number of numpy calls whatever the number of lanes."""
 
 from __future__ import annotations
 
@@ -17,15 +20,16 @@ def inside(poly, p):
 def _aligned(field, p, ref):
     """Director at p with the sign that continues `ref` (headless field -> oriented step)."""
     n = field.director(p[:, 0], p[:, 1])
-    s = np.where(np.sum(n * ref, axis=1) < 0, -1.0, 1.0)
-    return n * s[:, None]
+    back = np.sum(n * ref, axis=1) < 0
+    return np.negative(n, out=n, where=back[:, None])
 
 
 def _rk4(field, q, tq, h):
     """One RK4 step of length h from q, continuing the directions tq; returns (step, k1, k4)."""
+    half = 0.5 * h
     k1 = _aligned(field, q, tq)
-    k2 = _aligned(field, q + 0.5 * h * k1, k1)
-    k3 = _aligned(field, q + 0.5 * h * k2, k2)
+    k2 = _aligned(field, q + half * k1, k1)
+    k3 = _aligned(field, q + half * k2, k2)
     k4 = _aligned(field, q + h * k3, k3)
     return h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4), k1, k4
 
@@ -42,6 +46,62 @@ def _onto_outline(poly, a, k1, h):
     return a + lo[:, None] * d1
 
 
+def _norm(v):
+    """Row norms of v (n, 2), the same values as np.linalg.norm(v, axis=1) at less overhead."""
+    return np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1])
+
+
+class _Lanes:
+    """The running lanes: lane index, position, direction, length travelled and seed (compact)."""
+
+    def __init__(self, seeds, n0, running):
+        m = len(seeds)
+        lane = np.nonzero(running)[0]
+        self.m = m
+        self.lane = lane
+        self.p = np.vstack([seeds, seeds])[lane]
+        self.t = np.vstack([n0, -n0])[lane]
+        self.travelled = np.zeros(len(lane))
+        self.seed = seeds[lane % m]
+        self.stopped = np.zeros(2 * m, bool)  # lanes ended by their partner closing the loop
+
+    def advance(self, qn, tn, moved, stop):
+        """Move to qn, tn and drop the lanes that stop here or whose partner closed an orbit."""
+        keep = ~(stop | self.stopped[self.lane])
+        self.lane = self.lane[keep]
+        self.p = qn[keep]
+        self.t = tn[keep]
+        self.travelled = self.travelled[keep] + moved[keep]
+        self.seed = self.seed[keep]
+
+
+def _step(field, poly, lanes, h, steer, halt):
+    """One RK4 step of every running lane: (new points, new directions, length moved, stop mask)."""
+    q = lanes.p
+    dq, k1, k4 = _rk4(field, q, lanes.t, h)
+    if steer is not None:
+        dq = steer(q, dq)
+    qn = q + dq
+    ok = np.isfinite(qn[:, 0]) & np.isfinite(qn[:, 1])
+    ok[ok] = inside(poly, qn[ok])
+    # leaving (or undefined outside): end on the outline along the Euler direction
+    out = ~ok
+    if np.any(out):
+        qn[out] = _onto_outline(poly, q[out], k1[out], h)
+    moved = _norm(qn - q)
+    travelled = lanes.travelled + moved
+    stop = out | (moved < 1e-3 * h)
+    if halt is not None:
+        stop |= halt(qn)
+    # closed orbit: back at the seed after a real excursion (the forward lane keeps the loop)
+    back = (travelled > 8 * h) & (_norm(qn - lanes.seed) < 0.6 * h)
+    if np.any(back):
+        qn[back] = lanes.seed[back]
+        lanes.stopped[(lanes.lane[back] + lanes.m) % (2 * lanes.m)] = True
+        stop |= back
+    return qn, np.where(np.isfinite(k4), k4, k1), moved, stop
+
+
 def trace(field, poly, seeds, step, max_length, steer=None, halt=None):
     """Streamlines through `seeds` (m, 2), both ways, until they leave `poly` (prepared shapely
     polygon), stall or close on themselves. Returns (list of (n, 2) arrays, seed index in each).
@@ -52,44 +112,17 @@ def trace(field, poly, seeds, step, max_length, steer=None, halt=None):
     if m == 0:
         return [], []
     n0 = field.director(seeds[:, 0], seeds[:, 1])
-    p = np.vstack([seeds, seeds])
-    t = np.vstack([n0, -n0])
-    lanes = 2 * m
-    hist_lane, hist_pt = [np.arange(lanes)], [p.copy()]  # every accepted step, lane by lane
-    active = np.all(np.isfinite(t), axis=1) & inside(poly, p)
-    travelled = np.zeros(lanes)
-    h = step
+    both = np.vstack([seeds, seeds])
+    running = np.all(np.isfinite(np.vstack([n0, -n0])), axis=1) & inside(poly, both)
+    lanes = _Lanes(seeds, n0, running)
+    hist_lane, hist_pt = [np.arange(2 * m)], [both]  # every accepted step, lane by lane
     for _ in range(int(math.ceil(max_length / step)) + 2):
-        lane = np.nonzero(active)[0]
-        if len(lane) == 0:
+        if len(lanes.lane) == 0:
             break
-        q = p[lane]
-        dq, k1, k4 = _rk4(field, q, t[lane], h)
-        if steer is not None:
-            dq = steer(q, dq)
-        qn = q + dq
-        ok = np.all(np.isfinite(qn), axis=1)
-        ok[ok] = inside(poly, qn[ok])
-        # leaving (or undefined outside): end on the outline along the Euler direction
-        out = ~ok
-        if np.any(out):
-            qn[out] = _onto_outline(poly, q[out], k1[out], h)
-        moved = np.linalg.norm(qn - q, axis=1)
-        travelled[lane] += moved
-        stop = out | (moved < 1e-3 * h)
-        if halt is not None:
-            stop |= halt(qn)
-        # closed orbit: back at the seed after a real excursion (the forward lane keeps the loop)
-        back = (travelled[lane] > 8 * h) & (np.linalg.norm(qn - seeds[lane % m], axis=1) < 0.6 * h)
-        if np.any(back):
-            qn[back] = seeds[lane[back] % m]
-            active[(lane[back] + m) % lanes] = False
-            stop |= back
-        hist_lane.append(lane)
+        qn, tn, moved, stop = _step(field, poly, lanes, step, steer, halt)
+        hist_lane.append(lanes.lane)
         hist_pt.append(qn)
-        p[lane] = qn
-        t[lane] = np.where(np.isfinite(k4), k4, k1)
-        active[lane[stop]] = False
+        lanes.advance(qn, tn, moved, stop)
     return _by_seed(hist_lane, hist_pt, seeds)
 
 

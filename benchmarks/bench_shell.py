@@ -182,7 +182,8 @@ def contact(quick):
 def tensile_classes(quick):
     print(
         "\n## Tensile tests of the four classes (LCE strips w = 5 mm, L = 10 mm, toluene, t = 0.4,"
-        " mu = 1 MPa; 1 mm tethers at the fold-line ends pulled apart until the line's slack + 5 % is taken up)"
+        " mu = 1 MPa; 1 mm tethers at the fold-line ends pulled apart until the line's slack"
+        " + 5 % is taken up)"
     )
     from fabkit.shell.experiments import tensile, tensile_figures
 
@@ -204,7 +205,8 @@ def tensile_classes(quick):
         print(" ".join(f"{x:>11s}" for x in row))
     print(
         "(k0/kb: actuated fold-line curvature over the kinematic bound max|kappa_g|; lock: where it"
-        " reaches the bound; out-of-plane: rms distance of the fold line to its plane / its length; buckle: > 2 %)"
+        " reaches the bound; out-of-plane: rms distance of the fold line to its plane / its length;"
+        " buckle: > 2 %)"
     )
 
 

@@ -75,3 +75,53 @@ def test_tensile_tests_of_the_four_classes_order_as_found():
     for c in ("S+", "A+"):  # curved beyond the bound: they unbend first, then lock and stretch
         assert figs[c]["kappa_over_bound"] > 1.2
         assert figs[c]["locked_stiffness"] > 5 * figs[c]["stiffness"]
+
+
+def test_sphere_pressed_on_a_cantilever_strip_meets_beam_theory():
+    """A sphere moved up under the free end of a flat strip clamped at x < 1 mm: the force that holds
+    it (the contact penalty's reaction) is the cantilever's 3 E I delta / l^3, E = 3 mu, l = 18 mm."""
+    from fabkit.shell.predict import Actions
+
+    L, W, t, R = 20.0, 2.0, 0.2, 2.0
+    f = DirectorField(box(0.0, -W / 2, L, W / 2), lambda x, y: 0.0 * x)
+    a = Actions(sphere=(L - 1.0, 0.0, -(R + 0.5 * t + 0.01), R))
+    p = predict(f, 1.0, 1.0, t, 1.0, mesh_size=0.7, perturbation=1e-6, actions=a)
+    c = run_ramp(
+        p,
+        1.0,
+        1.0,
+        1.0,
+        Ramp("sphere", 0.5, steps=1, hold=(-20.0, 0.0, 21.0), direction=(0, 0, 1)),
+        p.external,
+    )
+    assert c.success and c.contacts[-1] >= 1 and c.contacts[0] == 0
+    tip = np.abs(p.mesh.points[:, 0] - (L - 1.0)) < 0.4
+    delta = float(np.mean(c.X[tip, 2] - p.result.X[tip, 2]))
+    EI = 3 * 1.0 * W * t**3 / 12
+    assert c.force[-1] == pytest.approx(3 * EI * delta / 18.0**3, rel=0.06)
+
+
+def test_simulate_stage_writes_the_load_curve(tmp_path):
+    import json
+
+    from fabkit import api
+
+    recipe = {
+        "name": "pull",
+        "fold": {"lce": {"pattern": "A-", "width": 3.0}, "length": 6.0, "thickness": 0.4},
+        "material": {"preset": "toluene"},
+        "print": {"layers": 4, "line_width": 0.2},
+        "director": {"grid": 0.2},
+        "stages": ["director", "simulate"],
+        "simulate": {
+            "mesh_size": 1.2,
+            "formats": ["vtk"],
+            "ramp": {"move": "grip", "hold": [0, 0, 1.0], "grip": [6, 0, 1.0], "distance": 0.5, "steps": 2},
+        },
+    }
+    out = api.run(recipe, tmp_path).out
+    s = json.loads((out / "summary.json").read_text())["simulate"]["load_curve"]
+    assert s["states"] == 3 and s["success"] and s["peak_force"] > 0 and s["stiffness"] > 0
+    rows = (out / "load_curve.csv").read_text().splitlines()
+    assert rows[0] == "displacement_mm,force_N,converged,contacts" and len(rows) == 4
+    assert (out / "load_curve.png").stat().st_size > 0 and (out / "load_end.vtk").exists()

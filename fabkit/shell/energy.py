@@ -49,6 +49,7 @@ class Model:
     n_nodes: int
     edges: np.ndarray  # (T, 3, 2) reference edge vectors v1-v0, v2-v1, v0-v2
     edge_psi: np.ndarray  # (T, 3, nq) director angle at the Gauss points of each edge
+    scatter: object = None  # sparse sum of element gradient rows onto the nodes (made on first use)
 
 
 @dataclass
@@ -242,8 +243,8 @@ def _skew(v):
 
 
 def stretch_metric(model: Model, X: np.ndarray):
-    F = np.einsum("tvj,tvi->tji", X[model.tri], model.G)  # (T, 3, 2)
-    return F, np.einsum("tji,tjk->tik", F, F)
+    F = np.matmul(X[model.tri].transpose(0, 2, 1), model.G)  # (T, 3, 2)
+    return F, np.matmul(F.transpose(0, 2, 1), F)
 
 
 @dataclass
@@ -284,11 +285,11 @@ def _stress(tg: Target, st: Stretch, c: np.ndarray) -> np.ndarray:
 
 def bend_terms(model: Model, X: np.ndarray):
     Xp = X[model.patch]  # (T, 6, 3)
-    r = np.einsum("tck,tkj->tcj", model.W, Xp)  # (T, 5, 3): r_x, r_y, r_xx, r_xy, r_yy
+    r = np.matmul(model.W, Xp)  # (T, 5, 3): r_x, r_y, r_xx, r_xy, r_yy
     N = np.cross(r[:, 0], r[:, 1])
     nN = np.linalg.norm(N, axis=1)
     n = N / nN[:, None]
-    beta = np.einsum("tcj,tj->tc", r[:, 2:], n)
+    beta = np.matmul(r[:, 2:], n[:, :, None])[..., 0]
     return r, N, nN, n, beta
 
 
@@ -301,7 +302,7 @@ def energy(model: Model, tg: Target, X: np.ndarray) -> float:
     _, _, nN, _, beta = bend_terms(model, X)
     if not np.all(nN > 0):
         return np.inf
-    Eb = np.einsum("tc,tcd,td->", beta, tg.M, beta)
+    Eb = np.sum(beta * np.matmul(tg.M, beta[:, :, None])[..., 0])
     return float(Es + Eb)
 
 
@@ -326,27 +327,39 @@ def gradient(model: Model, tg: Target, X: np.ndarray):
     r, N, nN, n, beta = bend_terms(model, X)
     if not np.all(nN > 0):
         return np.inf, None
-    Mb = np.einsum("tcd,td->tc", tg.M, beta)
+    Mb = np.matmul(tg.M, beta[:, :, None])[..., 0]
     P = (np.eye(3) - n[:, :, None] * n[:, None, :]) / nN[:, None, None]
     wx, wy, wq = model.W[:, 0], model.W[:, 1], model.W[:, 2:]
     # d(beta . m)/dx_k = (sum_c m_c w_ck) n + dN_k^T P q_m, with q_m = sum_c m_c q_c
     m2 = 2 * Mb
-    qm = np.einsum("tc,tcj->tj", m2, r[:, 2:])
-    v = np.einsum("tij,tj->ti", P, qm)  # P is symmetric
+    qm = np.matmul(m2[:, None, :], r[:, 2:])[:, 0]
+    v = np.matmul(P, qm[:, :, None])[..., 0]  # P is symmetric
     # dN_k^T v = wx_k (v x t2)... : (-[t2]x)^T v = [t2]x v = t2 x v; ([t1]x)^T v = -t1 x v
     gb = (
-        np.einsum("tc,tck->tk", m2, wq)[:, :, None] * n[:, None, :]
+        np.matmul(m2[:, None, :], wq)[:, 0, :, None] * n[:, None, :]
         + wx[:, :, None] * np.cross(r[:, 1], v)[:, None, :]
         - wy[:, :, None] * np.cross(r[:, 0], v)[:, None, :]
     )
-    grad = np.zeros((model.n_nodes, 3))
-    np.add.at(grad, model.tri.ravel(), gs.reshape(-1, 3))
-    np.add.at(grad, model.patch.ravel(), gb.reshape(-1, 3))
-    return float(Es + np.einsum("tc,tc->", beta, Mb)), grad
+    return float(Es + np.einsum("tc,tc->", beta, Mb)), _nodal(model, gs, gb)
 
 
-def derivatives(model: Model, tg: Target, X: np.ndarray, exact: bool = True):
+def _nodal(model: Model, gs: np.ndarray, gb: np.ndarray) -> np.ndarray:
+    """Element gradients (T, 3, 3) of the stretch and (T, 6, 3) of the bend, summed onto the nodes."""
+    if model.scatter is None:
+        import scipy.sparse as sp
+
+        idx = np.concatenate([model.tri.ravel(), model.patch.ravel()])
+        model.scatter = sp.csr_matrix(
+            (np.ones(len(idx)), (idx, np.arange(len(idx)))), shape=(model.n_nodes, len(idx))
+        )
+    return model.scatter @ np.concatenate([gs.reshape(-1, 3), gb.reshape(-1, 3)])
+
+
+def derivatives(model: Model, tg: Target, X: np.ndarray, exact: bool = True, halves: bool = False):
     """Energy, gradient (N, 3) and element Hessians: stretch (T, 9, 9) and bend (T, 18, 18).
+
+    halves=True gives instead element matrices Y with Hessian Y + Y^T (half the stretch Hessian;
+    the bend's factor, see `_bend_hessian`), for an assembly that adds the transpose once, globally.
 
     exact=False gives the convex (positive semi-definite) approximation used far from equilibrium:
     compressive geometric stiffness of the stretch term dropped (stress replaced by its positive
@@ -395,33 +408,45 @@ def derivatives(model: Model, tg: Target, X: np.ndarray, exact: bool = True):
     Jb = wq[:, :, :, None] * n[:, None, None, :] + np.matmul(q[:, None], dn).transpose(0, 2, 1, 3)
     Jb = Jb.reshape(T, 3, 18)
     gb = 2 * np.einsum("tc,tck->tk", Mb, Jb).reshape(T, 6, 3)
-    Hb = 2 * np.matmul(Jb.transpose(0, 2, 1), np.matmul(tg.M, Jb))
-    if exact:
+    Y = _bend_hessian(Jb, tg.M, (Mb, q, n, nN, P, dN, dn, wx, wy, wq) if exact else None)
+    Hb = Y if halves else Y + Y.transpose(0, 2, 1)
+    if halves:
+        Hs = 0.5 * Hs
+
+    return Es + Eb, _nodal(model, gs, gb), Hs, Hb
+
+
+def _bend_hessian(Jb, M, curv):
+    """Y (T, 18, 18) with bend Hessian Y + Y^T: one batched product of rank-12 factors.
+
+    Gauss-Newton part 2 Jb^T M Jb; with curv (exact) also the second derivatives of beta . 2 M beta:
+    blocks (k, l) = om_k dn_l + om_l dn_k^T + dN_k^T Hf dN_l + (wx_k wy_l - wx_l wy_k) C, written as
+    Y = [Jb^T | dN^T | om x I | wx x I] [M Jb; Hf dN / 2; dn; C (wy x I)^T]."""
+    T = len(Jb)
+    left, right = [Jb.transpose(0, 2, 1)], [np.matmul(M, Jb)]
+    if curv is not None:
+        Mb, q, n, nN, P, dN, dn, wx, wy, wq = curv
         mt = 2 * Mb
         Q = np.einsum("tc,tcj->tj", mt, q)
         om = np.einsum("tc,tck->tk", mt, wq)
         Qn = np.einsum("tj,tj->t", Q, n)
-        I3 = np.eye(3)
         Hf = (
             -Q[:, :, None] * n[:, None, :]
             - n[:, :, None] * Q[:, None, :]
-            - Qn[:, None, None] * I3
+            - Qn[:, None, None] * np.eye(3)
             + 3 * Qn[:, None, None] * n[:, :, None] * n[:, None, :]
         ) / nN[:, None, None] ** 2
-        g = np.einsum("tij,tj->ti", P, Q)
-        C = -_skew(g)
-        # blocks (k, l): om_k dn_l + om_l dn_k^T + dN_k^T Hf dN_l + (wx_k wy_l - wx_l wy_k) C
-        A1 = (om[:, :, None, None, None] * dn.transpose(0, 2, 1, 3)[:, None]).reshape(T, 18, 18)
-        dNk = dN.transpose(0, 1, 3, 2).reshape(T, 18, 3)
-        blk = A1 + A1.transpose(0, 2, 1) + np.matmul(dNk, np.matmul(Hf, dNk.transpose(0, 2, 1)))
-        cw = wx[:, :, None] * wy[:, None, :] - wx[:, None, :] * wy[:, :, None]
-        blk += (cw[:, :, None, :, None] * C[:, None, :, None, :]).reshape(T, 18, 18)
-        Hb = Hb + blk
-
-    grad = np.zeros((model.n_nodes, 3))
-    np.add.at(grad, model.tri.ravel(), gs.reshape(-1, 3))
-    np.add.at(grad, model.patch.ravel(), gb.reshape(-1, 3))
-    return Es + Eb, grad, Hs, Hb
+        C = -_skew(np.einsum("tij,tj->ti", P, Q))
+        dNk = dN.transpose(0, 1, 3, 2).reshape(T, 18, 3)  # rows (node k, x-comp), cols n-comp
+        I3 = np.eye(3)
+        left += [dNk, (om[:, :, None, None] * I3).reshape(T, 18, 3)]
+        left.append((wx[:, :, None, None] * I3).reshape(T, 18, 3))
+        right += [
+            0.5 * np.matmul(Hf, dNk.transpose(0, 2, 1)),
+            dn.transpose(0, 2, 1, 3).reshape(T, 3, 18),
+            (C[:, :, None, :] * wy[:, None, :, None]).reshape(T, 3, 18),
+        ]
+    return np.matmul(np.concatenate(left, axis=2), np.concatenate(right, axis=1))
 
 
 def cell_fields(model: Model, tg: Target, X: np.ndarray) -> dict:

@@ -57,6 +57,8 @@ class Assembler:
         self.indices = (uk % self.n).astype(np.int32)
         self.indptr = np.searchsorted(uk // self.n, np.arange(self.n + 1)).astype(np.int32)
         self.nnz = len(uk)
+        # the pattern is symmetric: position of the transposed entry of each nonzero
+        self.transposed = np.searchsorted(uk, (uk % self.n) * self.n + uk // self.n)
 
     def matrix(self, Hs, Hb, shift):
         import scipy.sparse as sp
@@ -65,23 +67,61 @@ class Assembler:
         data = np.bincount(self.inv, weights=vals, minlength=self.nnz)
         return sp.csr_matrix((data, self.indices, self.indptr), shape=(self.n, self.n))
 
+    def symmetric(self, Ys, Yb, shift):
+        """A + A^T + shift I from element halves (energy.derivatives(halves=True)), A their assembly:
+        exactly symmetric, so its CSR arrays are also its CSC arrays."""
+        H = self.matrix(Ys, Yb, 0.5 * shift)
+        H.data += H.data[self.transposed]
+        return H
 
-def _factor(H, shift, n):
-    """Sparse LU of H + shift I with symmetric (diagonal) pivoting, or None when the pivots show
-    that the matrix is not positive definite (Sylvester's law of inertia on L D L^T)."""
-    import scipy.sparse as sp
-    from scipy.sparse.linalg import splu
 
-    A = (H + shift * sp.identity(n, format="csr")) if shift > 0 else H
-    try:
-        lu = splu(
-            A.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
-        )
-    except RuntimeError:  # exactly singular
-        return None
-    if not np.array_equal(lu.perm_r, lu.perm_c) or not np.all(lu.U.diagonal() > 0):
-        return None
-    return lu
+class _LDL:
+    """Sparse LDL^T (QDLDL with its AMD ordering) of the symmetric Newton matrices, the ordering and
+    symbolic analysis kept while the sparsity pattern stays the same. Only the lower triangle of the
+    CSR matrix is read: as CSC arrays it is the upper triangle QDLDL takes."""
+
+    def __init__(self, n: int):
+        self.n, self.solver, self.indptr, self.indices = n, None, None, None
+
+    def _pattern(self, H) -> bool:
+        """Take H's pattern; True when it is the one already analysed."""
+        if self.solver is not None and np.array_equal(H.indptr, self.indptr) and np.array_equal(
+            H.indices, self.indices
+        ):
+            return True
+        self.indptr, self.indices = H.indptr.copy(), H.indices.copy()
+        rows = np.repeat(np.arange(self.n), np.diff(H.indptr))
+        self.lower = H.indices <= rows
+        self.upper_indptr = np.concatenate([[0], np.cumsum(np.bincount(rows[self.lower], minlength=self.n))])
+        self.upper_indices = H.indices[self.lower]
+        self.diag = np.flatnonzero(self.upper_indices == rows[self.lower])
+        return False
+
+    def factor(self, H, shift: float):
+        """The factorisation of H + shift I, or None when its pivots show that it is not positive
+        definite (Sylvester's law of inertia on L D L^T) or it is singular."""
+        import qdldl
+        import scipy.sparse as sp
+
+        H = H.tocsr()
+        H.sort_indices()
+        same = self._pattern(H)
+        if shift > 0 and len(self.diag) < self.n:  # a zero diagonal entry left out of the pattern
+            return self.factor(H + shift * sp.identity(self.n, format="csr"), 0.0)
+        data = H.data[self.lower]
+        if shift > 0:
+            data[self.diag] += shift
+        U = sp.csc_matrix((data, self.upper_indices, self.upper_indptr), shape=(self.n, self.n))
+        try:
+            if same:
+                self.solver.update(U, upper=True)
+            else:
+                self.solver = qdldl.Solver(U, upper=True)
+        except (RuntimeError, ValueError):
+            self.solver = None
+            return None
+        d = self.solver.factors()[1]
+        return self.solver if np.all(np.isfinite(d)) and np.all(d > 0) else None
 
 
 def perturbation(points: np.ndarray, amplitude: float, interfaces=()) -> np.ndarray:
@@ -123,6 +163,7 @@ class _Newton:
         self.model, self.asm, self.fscale = model, asm, fscale
         self.switch, self.corrections, self.max_newton = switch, corrections, max_newton
         self.sigma = 0.0
+        self.ldl = _LDL(asm.n)
         self.extra = extra  # contact and loads (External) or None
         self.on_iteration = None  # called with (iteration, residual) at each Newton iterate
 
@@ -139,9 +180,9 @@ class _Newton:
 
     def hessian(self, tg, X, exact: bool, shift_rel: float):
         """Assembled Hessian (shell + contact, pinned dofs replaced by the identity) and its scale."""
-        _, _, Hs, Hb = en.derivatives(self.model, tg, X, exact)
-        scale = float(np.median(np.abs(np.einsum("tii->ti", Hs))))
-        H = self.asm.matrix(Hs, Hb, shift_rel * scale)
+        _, _, Ys, Yb = en.derivatives(self.model, tg, X, exact, halves=True)
+        scale = 2 * float(np.median(np.abs(np.einsum("tii->ti", Ys))))
+        H = self.asm.symmetric(Ys, Yb, shift_rel * scale)
         if self.extra is not None:
             H = self.extra.hessian(X, H, exact, scale)
         return H, scale
@@ -151,7 +192,7 @@ class _Newton:
         up: factorisations cost); (None, None, scale) when it stays indefinite."""
         H, scale = self.hessian(tg, X, True, 1e-10)
         for _ in range(2):
-            lu = _factor(H, self.sigma * scale, self.asm.n)
+            lu = self.ldl.factor(H, self.sigma * scale)
             if lu is not None:
                 return -lu.solve(gv), lu, scale
             self.sigma = min(max(100.0 * self.sigma, 1e-6), self.sigma_max)
@@ -161,7 +202,7 @@ class _Newton:
     def _convex(self, tg, X, gv):
         """Step from the convex (positive semi-definite) Hessian, or steepest descent if singular."""
         H, scale = self.hessian(tg, X, False, 1e-9)
-        lu = _factor(H, 0.0, self.asm.n)
+        lu = self.ldl.factor(H, 0.0)
         p = -lu.solve(gv) if lu is not None else -gv / scale
         return p, lu, scale
 

@@ -210,16 +210,75 @@ def tensile_classes(quick):
     )
 
 
+def heavy_elastica_tip(a: float, length: float) -> float:
+    """Tip drop of a clamped heavy elastica: theta(s) down from the horizontal, EI theta'' =
+    -q (l - s) cos theta, theta(0) = 0, theta'(l) = 0, a = q / EI; drop = int sin theta ds."""
+    from scipy.integrate import solve_bvp
+
+    s = np.linspace(0.0, length, 201)
+    sol = solve_bvp(
+        lambda s, y: np.vstack([y[1], -a * (length - s) * np.cos(y[0])]),
+        lambda ya, yb: np.array([ya[0], yb[1]]),
+        s,
+        np.zeros((2, len(s))),
+        tol=1e-8,
+    )
+    return float(np.trapezoid(np.sin(sol.sol(s)[0]), s))
+
+
+def resting(quick):
+    print(
+        "\n## Resting under gravity: a flat strip (20 x 2 mm, t = 0.2, density 1.2 g/cm^3) clamped over"
+        " x < 1 mm at a table edge, hanging under its own weight, vs the heavy elastica (E I = mu w t^3 / 4)"
+    )
+    from shapely.geometry import box
+
+    from fabkit.lce.field import DirectorField
+    from fabkit.shell.predict import Actions
+
+    head = ("mu MPa", "h mm", "tris", "tip drop", "elastica", "linear", "err")
+    print(" ".join(f"{x:>9s}" for x in head))
+    L, W, t, rho = 20.0, 2.0, 0.2, 1.2
+    f = DirectorField(box(0.0, -W / 2, L, W / 2), lambda x, y: 0.0 * x)
+    q = 1e-6 * rho * t * W * 9.81  # N/mm
+    rows = (
+        [(50.0, 0.5), (1.0, 0.5)]
+        if quick
+        else [(50.0, 0.7), (50.0, 0.5), (50.0, 0.35), (5.0, 0.5), (1.0, 0.5)]
+    )
+    for mu, h in rows:
+        a = Actions(density=rho, pin=(-20.0, 0.0, 21.0))
+        # the force tolerance is relative to mu t h: resolve the weight to 0.1 %
+        p = predict(f, 1.0, 1.0, t, mu, mesh_size=h, perturbation=1e-6, actions=a, tol=1e-3 * q / (mu * t))
+        X, pts = p.result.X, p.mesh.points
+        drop = float(X[np.abs(pts[:, 0] - 1.0) < 0.2, 2].mean() - X[np.abs(pts[:, 0] - L) < 0.2, 2].mean())
+        EI = 3 * mu * W * t**3 / 12
+        e = heavy_elastica_tip(q / EI, L - 1.0)
+        lin = q * (L - 1.0) ** 4 / (8 * EI)
+        print(
+            f"{mu:7g} {h:5g} {len(p.mesh.triangles):5d} {drop:9.4f} {e:9.4f} {lin:8.4f} {drop / e - 1:+7.1%}"
+        )
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="reduced version (a few seconds)")
     ap.add_argument(
         "--only",
-        choices=("speed", "contact", "cones", "strips", "thickness", "convergence", "tensile_classes"),
+        choices=(
+            "speed",
+            "contact",
+            "cones",
+            "strips",
+            "thickness",
+            "convergence",
+            "tensile_classes",
+            "resting",
+        ),
     )
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
-    for part in (speed, contact, cones, strips, thickness, convergence, tensile_classes):
+    for part in (speed, contact, cones, strips, thickness, convergence, tensile_classes, resting):
         if a.only in (None, part.__name__):
             part(a.quick)
     print(f"\ntotal {time.perf_counter() - t0:.1f} s")

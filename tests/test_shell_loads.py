@@ -125,3 +125,27 @@ def test_simulate_stage_writes_the_load_curve(tmp_path):
     rows = (out / "load_curve.csv").read_text().splitlines()
     assert rows[0] == "displacement_mm,force_N,converged,contacts" and len(rows) == 4
     assert (out / "load_curve.png").stat().st_size > 0 and (out / "load_end.vtk").exists()
+
+
+@pytest.mark.parametrize("mu,tol", [(50.0, 0.05), (1.0, 0.02)])
+def test_strip_hanging_from_a_table_edge_meets_the_heavy_elastica(mu, tol):
+    """A flat strip clamped over x < 1 mm hangs under its own weight: its tip drop is the heavy elastica's
+    (linear at mu = 50 MPa, drop/l = 2 %; large at mu = 1 MPa, drop/l = 64 %)."""
+    import sys
+    from pathlib import Path
+
+    from fabkit.shell.predict import Actions
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    from bench_shell import heavy_elastica_tip
+
+    L, W, t, rho = 20.0, 2.0, 0.2, 1.2
+    f = DirectorField(box(0.0, -W / 2, L, W / 2), lambda x, y: 0.0 * x)
+    q = 1e-6 * rho * t * W * 9.81
+    a = Actions(density=rho, pin=(-20.0, 0.0, 21.0))
+    p = predict(f, 1.0, 1.0, t, mu, mesh_size=0.5, perturbation=1e-6, actions=a, tol=1e-3 * q / (mu * t))
+    assert p.result.success
+    X, pts = p.result.X, p.mesh.points
+    drop = X[np.abs(pts[:, 0] - 1.0) < 0.2, 2].mean() - X[np.abs(pts[:, 0] - L) < 0.2, 2].mean()
+    EI = 3 * mu * W * t**3 / 12
+    assert drop == pytest.approx(heavy_elastica_tip(q / EI, L - 1.0), rel=tol)

@@ -116,6 +116,7 @@ def test_simulate_stage_writes_the_load_curve(tmp_path):
         "simulate": {
             "mesh_size": 1.2,
             "formats": ["vtk"],
+            "obstacles": {"sphere": [3.0, 0.0, -50.0, 1.0, 3.0, 0.0, 50.0, 1.0]},  # two, far away
             "ramp": {"move": "grip", "hold": [0, 0, 1.0], "grip": [6, 0, 1.0], "distance": 0.5, "steps": 2},
         },
     }
@@ -125,6 +126,28 @@ def test_simulate_stage_writes_the_load_curve(tmp_path):
     rows = (out / "load_curve.csv").read_text().splitlines()
     assert rows[0] == "displacement_mm,force_N,converged,contacts" and len(rows) == 4
     assert (out / "load_curve.png").stat().st_size > 0 and (out / "load_end.vtk").exists()
+    vtk = (out / "shell.vtk").read_text()
+    assert "VECTORS contact_force double" in vtk and "SCALARS contact_pairs double" in vtk
+
+
+def test_several_pins_and_forces_act_together():
+    """Two clamps and two equal point forces on a flat strip: a symmetric sag; one force alone is not."""
+    from fabkit.shell.predict import Actions
+
+    L, W, t = 20.0, 2.0, 0.2
+    f = DirectorField(box(0.0, -W / 2, L, W / 2), lambda x, y: 0.0 * x)
+    pins = (-20.0, 0.0, 21.0, L + 20.0, 0.0, 21.0)
+    both = Actions(pin=pins, force=(7.0, 0.0, 0.0, 0.0, -1e-4, 13.0, 0.0, 0.0, 0.0, -1e-4))
+    one = Actions(pin=pins, force=(7.0, 0.0, 0.0, 0.0, -1e-4))
+    z = []
+    for a in (both, one):
+        p = predict(f, 1.0, 1.0, t, 1.0, mesh_size=0.7, perturbation=1e-6, actions=a, tol=1e-9)
+        assert p.result.success
+        pts, X = p.mesh.points, p.result.X
+        z.append([X[np.argmin(np.hypot(pts[:, 0] - x, pts[:, 1])), 2] for x in (7.0, 13.0)])
+    (a7, a13), (b7, b13) = z
+    assert a7 < 0 and a13 == pytest.approx(a7, rel=0.02)
+    assert b7 < b13 < 0
 
 
 @pytest.mark.parametrize("mu,tol", [(50.0, 0.05), (1.0, 0.02)])

@@ -2,7 +2,7 @@
 (30 x 10 mm, two 5 mm arc strips, 0.20 mm lines), measured by this file's own rasteriser (exact
 point-to-segment distances on an offset grid, not the slicer's bookkeeping nor path_quality).
 
-    python benchmarks/bench_toolpath.py [--quick | --patterns [CASE ...]]
+    python benchmarks/bench_toolpath.py [--quick | --patterns [--alternate] [CASE ...]]
 
 Prints: the figures against the targets and Vector Slicer (default method and the
 evenly_spaced front), the whole S+ recipe time
@@ -190,8 +190,9 @@ def vs_objective(cov, ovl, fld, paths):
 
 
 def stack_row(name, fld, layers=4, **kw):
-    """Four staggered layers (or the mode given): per-layer means of this file's figures, the area
-    empty in all layers and overlapped in all layers, paths and travel of the first layer."""
+    """(table row, Toolpaths): four staggered layers (or the mode given): per-layer means of this
+    file's figures, the area empty in all layers and overlapped in all layers, paths and travel of
+    the first layer."""
     from fabkit.lce import path_quality
 
     t = time.perf_counter()
@@ -207,45 +208,95 @@ def stack_row(name, fld, layers=4, **kw):
     me, _, o10 = angle_figures(fld, tp.layers[0])
     obj = np.mean([vs_objective(c, o, fld, lay) for c, o, lay in zip(cov, ovl, tp.layers)])
     travel = path_quality.travel_length(tp.layers[:1])
-    return (
-        f"{name:<26} {sec:7.2f} {100 * np.mean(cov):7.2f} {100 * np.mean(ovl):7.2f} {me:6.2f} "
+    line = (
+        f"{name:<28} {sec:7.2f} {100 * np.mean(cov):7.2f} {100 * np.mean(ovl):7.2f} {me:6.2f} "
         f"{100 * o10:6.2f} {len(tp.layers[0]):5d} {travel:7.1f} {obj:8.5f} {100 * empty_all:7.2f} "
         f"{100 * over_all:7.2f}"
     )
+    return line, tp
 
 
 STACK_HEAD = (
-    f"{'case':<26} {'s/layer':>7} {'cover%':>7} {'ovl%':>7} {'err':>6} {'>10%':>6} {'paths':>5} "
+    f"{'case':<28} {'s/layer':>7} {'cover%':>7} {'ovl%':>7} {'err':>6} {'>10%':>6} {'paths':>5} "
     f"{'travel':>7} {'VS obj':>8} {'empty4%':>7} {'ovl4%':>7}"
 )
 
+# Vector Slicer's own figures on these patterns (the issue's anchors, measured with an independent
+# rasteriser): coverage %, overlap %, mean angle error deg, paths, its objective (None: not given)
+VS_ANCHORS = {
+    "S+": (96.9, 9.4, 5.0, 183, None),
+    "S-": (96.4, 8.2, 4.4, 315, 0.0009),
+    "A+": (98.3, 4.6, 2.2, 176, 0.0002),
+    "radial": (96.7, 9.9, 3.7, 142, None),
+    "azimuthal": (98.7, 5.0, 3.8, 1, None),
+}
 
-def imported(kind):
+
+def vs_anchor_row(name):
+    """Vector Slicer's row; an objective not given is estimated from the mean error (~: q taken as
+    1 - cos(mean error), a lower bound of 1 - mean |cos|)."""
+    cov, ovl, err, paths, obj = VS_ANCHORS[name]
+    mark = ""
+    if obj is None:
+        q = 1 - math.cos(math.radians(err))
+        obj, mark = max(paths**0.2, 1) * (5 * (1 - cov / 100) ** 2 + (ovl / 100) ** 2 + 40 * q * q) / 46, "~"
+    return (
+        f"{'  Vector Slicer':<28} {'':>7} {cov:7.2f} {ovl:7.2f} {err:6.2f} {'':>6} {paths:5d} {'':>7} "
+        f"{mark + format(obj, '.5f'):>8}"
+    )
+
+
+def imported(kind, radius=5.0):
     """An imported Vector Slicer pattern at Vector Slicer's own pixel (0.2/9 mm; the cross 0.1 mm)."""
     from toolpath_fields import write_vs_pattern
 
     from fabkit.lce import vector_slicer_io
 
     px = 0.1 if kind == "cross" else D / 9
-    d = write_vs_pattern(Path(tempfile.mkdtemp()) / kind, kind, px)
+    d = write_vs_pattern(Path(tempfile.mkdtemp()) / kind, kind, px, radius)
     return vector_slicer_io.read_pattern(d, px)
 
 
-def patterns_table(cases=None):
-    """Every pattern, both methods, 4 layers (stagger, the default, and alternate for the default
-    method), measured with this file's rasteriser (cover, overlap: per-layer means)."""
-    print("\nevery pattern, 4 layers at 0.20 mm (own rasteriser; err, >10 %, paths, travel: layer 1)")
-    print(STACK_HEAD)
+def uniform_rectangle(deg=30.0):
+    """A 20 x 10 mm rectangle with a uniform director at `deg` to its long side (no interface)."""
+    from shapely.geometry import box
+
+    from fabkit.lce.field import DirectorField
+
+    return DirectorField(box(0, 0, 20, 10), lambda x, y: np.full(np.broadcast(x, y).shape, math.radians(deg)))
+
+
+def pattern_fields():
+    """(name, field maker): the strips, the gripper, the imported disks and cross, and shapes no
+    setting was tuned on (a smaller radial disk, a uniform 30 deg rectangle)."""
     fields = [(c, lambda c=c: strip(c)) for c in ("S+", "S-", "A+", "A-")]
     fields.append(("gripper", gripper_field))
     fields += [(k, lambda k=k: imported(k)) for k in ("radial", "azimuthal", "defect_half", "cross")]
-    for name, make in fields:
+    fields.append(("radial_r3.5", lambda: imported("radial", 3.5)))
+    fields.append(("rect_30deg", uniform_rectangle))
+    return fields
+
+
+def patterns_table(cases=None, alternate=False):
+    """Every pattern, 4 staggered layers: the default (method auto, the method it picked named) and
+    the other method, Vector Slicer's figures below where known, measured with this file's
+    rasteriser (cover, overlap, VS objective: per-layer means); `alternate`: also layer_mode
+    alternate with the default method."""
+    print("\nevery pattern, 4 layers at 0.20 mm (own rasteriser; err, >10 %, paths, travel: layer 1)")
+    print(STACK_HEAD)
+    for name, make in pattern_fields():
         if cases and name not in cases:
             continue
         fld = make()
-        for method in ("interface", "evenly_spaced"):
-            print(stack_row(f"{name} {method}", fld, method=method), flush=True)
-        print(stack_row(f"{name} interface alternate", fld, layer_mode="alternate"), flush=True)
+        line, tp = stack_row(f"{name} auto", fld)
+        picked = tp.settings.method
+        print(line.replace(f"{name} auto", f"{name} auto={picked}", 1), flush=True)
+        other = "evenly_spaced" if picked == "interface" else "interface"
+        print(stack_row(f"{name} {other}", fld, method=other)[0], flush=True)
+        if alternate:
+            print(stack_row(f"{name} auto alternate", fld, layer_mode="alternate")[0], flush=True)
+        if name in VS_ANCHORS:
+            print(vs_anchor_row(name), flush=True)
 
 
 def main(quick=False):
@@ -301,7 +352,8 @@ def main(quick=False):
 
 if __name__ == "__main__":
     if "--patterns" in sys.argv:
-        patterns_table(sys.argv[sys.argv.index("--patterns") + 1 :])
+        args = sys.argv[sys.argv.index("--patterns") + 1 :]
+        patterns_table([a for a in args if a != "--alternate"], "--alternate" in args)
     else:
         main("--quick" in sys.argv)
         if "--quick" not in sys.argv:

@@ -62,6 +62,11 @@ def test_imported_cross_outline_keeps_its_corners():
 def test_imported_disks_are_filled(kind):
     f = VS.read_pattern(DATA / kind, 0.1)
     d = 0.4
-    paths = slicer.slice_field(f, slice_settings(d)).layers[0]
-    q = pq.layer_quality(f, paths, d)
-    assert q["coverage"] > 0.85 and q["mean_angle_error_deg"] < 2.0  # coarse lines: 25 across
+    tp = slicer.slice_field(f, slice_settings(d))
+    q = pq.layer_quality(f, tp.layers[0], d)
+    # coarse lines (25 across): method auto picks the front, whose steering keeps the spacing where
+    # the lines splay, at up to 5 deg of angle error
+    assert tp.settings.method == "evenly_spaced"
+    assert q["coverage"] > 0.92 and q["overlap"] < 0.14 and q["mean_angle_error_deg"] < 5.0
+    if kind == "azimuthal":  # the nested loops printed as one spiral (and a few arcs at the rim)
+        assert q["paths"] <= 6 and q["overlap"] < 0.01

@@ -135,7 +135,7 @@ def test_stage_evenly_spaced_method(tmp_path):
         step=0.05,
         grid=0.25,
         stop=0.55,
-        seed=0.65,
+        seed=0.6,
         min_length=3 * 0.25,
         tolerance=0.002,
         steer_max=math.radians(8.0),
@@ -144,6 +144,7 @@ def test_stage_evenly_spaced_method(tmp_path):
         test=0.55,
         starts=2,
         front_seed=0.95,
+        ramp=10.0,
     )
     ref = slicer.slice_field(fld, by_hand)
     assert all(np.array_equal(a, b) for a, b in zip(res.data.layers[0], ref.layers[0]))

@@ -93,7 +93,7 @@ def _min_gap(paths, d):
 def test_strip_paths_follow_director_and_keep_spacing(steer):
     f = strip("S+", W, 8.0)
     d = 0.2
-    tp = slicer.slice_field(f, slice_settings(d, steer_max=math.radians(steer)))
+    tp = slicer.slice_field(f, slice_settings(d, steer_max=math.radians(steer), method="interface"))
     paths = tp.layers[0]
     q = pq.layer_quality(f, paths, d)
     # pure streamlines cannot keep the spacing where the director splays; steering halves the overlap
@@ -112,7 +112,7 @@ def test_strip_paths_follow_director_and_keep_spacing(steer):
 def test_uniform_field_gives_parallel_lines_at_line_width():
     f = DirectorField(box(0, 0, 6, 3), lambda x, y: np.zeros_like(np.asarray(x + y, float)))
     d = 0.2
-    paths = slicer.slice_field(f, slice_settings(d)).layers[0]
+    paths = slicer.slice_field(f, slice_settings(d, method="interface")).layers[0]
     ys = np.sort([p[:, 1].mean() for p in paths])
     gaps = np.diff(ys)
     # straight lines; the ones next to the outline lie on its inset (edge seeds), d/2 inside
@@ -124,7 +124,7 @@ def test_uniform_field_gives_parallel_lines_at_line_width():
     q = pq.layer_quality(f, paths, d)
     assert q["coverage"] > 0.95 and q["overlap"] < 0.05 and q["mean_angle_error_deg"] < 1e-6
     # without edge seeds the outermost lines sit off the inset edge (a gap along the outline)
-    off = slicer.slice_field(f, slice_settings(d, edge=0.0)).layers[0]
+    off = slicer.slice_field(f, slice_settings(d, edge=0.0, method="interface")).layers[0]
     assert pq.layer_quality(f, off, d)["coverage"] < q["coverage"] - 0.02
 
 

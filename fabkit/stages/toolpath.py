@@ -34,7 +34,7 @@ class Settings:
         0.55, gt=0, hi=1.0, doc="end a path where it comes within stop x line width of another"
     )
     seed: float = setting(
-        0.65, gt=0, hi=2.0, doc="start paths only where the free distance is >= seed x line width"
+        0.6, gt=0, hi=2.0, doc="start paths only where the free distance is >= seed x line width"
     )
     steer_max: float = setting(
         8.0,
@@ -55,9 +55,10 @@ class Settings:
     )
     tolerance: float = setting(0.002, lo=0, hi=0.1, unit="mm", doc="path simplification tolerance")
     method: str = setting(
-        "interface",
-        choices=("interface", "evenly_spaced"),
-        doc="seed along the interfaces, or grow a Jobard-Lefer front of lines one spacing apart",
+        "auto",
+        choices=("auto", "interface", "evenly_spaced"),
+        doc="interface: seed along the interfaces; evenly_spaced: grow a Jobard-Lefer front of lines one "
+        "spacing apart; auto: slice the first layer both ways, keep the lower Vector Slicer objective",
     )
     test: float = setting(
         0.55, gt=0, hi=1.0, doc="evenly_spaced: a front line stops within test x line width of another"
@@ -70,6 +71,13 @@ class Settings:
         gt=0,
         hi=1.0,
         doc="evenly_spaced: seed a line beside another only this many line widths from all others",
+    )
+    spiral_ramp_widths: float = setting(
+        10.0,
+        lo=0,
+        hi=100,
+        doc="join nested closed loops into one spiral, each loop ramping onto the next over this many "
+        "line widths (0: print the loops)",
     )
     quality_grid: float = setting(
         0.125, lo=0.02, hi=0.5, doc="raster cell of the coverage/overlap measurement, in line widths"
@@ -90,10 +98,10 @@ def check(recipe, settings: Settings) -> None:
 def check_settings(settings: Settings) -> None:
     """Cross-field limits of the toolpath settings (each key's own range is checked on loading)."""
     tp = settings
-    if tp.method == "evenly_spaced" and not 0 < tp.test <= tp.seed:
-        raise SpecError("toolpath.test", f"got {tp.test!r}; allowed 0 < test <= seed ({tp.seed:g})")
     if not 0 < tp.stop <= tp.seed:
         raise SpecError("toolpath.stop", f"got {tp.stop!r}; allowed 0 < stop <= seed ({tp.seed:g})")
+    if tp.method != "interface" and not 0 < tp.test <= tp.seed:
+        raise SpecError("toolpath.test", f"got {tp.test!r}; allowed 0 < test <= seed ({tp.seed:g})")
 
 
 def slice_settings(settings: Settings, print_settings):
@@ -118,6 +126,7 @@ def slice_settings(settings: Settings, print_settings):
         test=tp.test,
         starts=tp.starts,
         front_seed=tp.front_seed,
+        ramp=tp.spiral_ramp_widths,
     )
 
 
@@ -219,6 +228,7 @@ def run(ctx: Run, settings: Settings) -> StageResult:
             **q,
             "line_width": d,
             "layer_mode": tp.layer_mode,
+            "method": paths.settings.method,
             "vs_origin": [x0 - d, y0 - d],
             "vs_print_diameter": tp.vs_print_diameter,
         }

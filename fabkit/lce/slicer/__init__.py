@@ -14,6 +14,8 @@ Method (farthest-point streamline placement on a distance raster):
 - method 'evenly_spaced' replaces the interface seeds by a Jobard & Lefer (1997) front: start
   lines through `starts` points on each interface, then generation by generation new lines seeded
   exactly one line width beside the last ones (`seeding.front`); the rounds above then fill the gaps;
+- method 'auto' slices the first layer both ways and keeps the method whose layer has the lower
+  Vector Slicer objective (`_first_layer`); the other layers use that method;
 - paths are simplified (Douglas-Peucker, `tolerance`) and ordered greedily by nearest end, with
   reversal, to keep travel short -- `ordering`.
 Paths are centre lines inside the outline inset by half a line width, so the printed line ends
@@ -24,7 +26,7 @@ Lengths in mm, angles in radians.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from fabkit.lce.slicer.ordering import order_paths, stack_layers
 from fabkit.lce.slicer.placement import place, place_streamlines
@@ -56,7 +58,7 @@ class SliceSettings:
     line_width: float  # path spacing d
     layers: int
     layer_mode: str  # 'same' | 'alternate' | 'shift' (odd layers seeded half a spacing aside)
-    method: str  # 'interface' (seeds along interfaces) | 'evenly_spaced' (Jobard-Lefer front)
+    method: str  # 'interface' (seeds along interfaces) | 'evenly_spaced' (Jobard-Lefer front) | 'auto'
     step: float  # RK4 step
     grid: float  # distance raster cell, in line widths
     stop: float  # cut a path where it comes within stop * d of another
@@ -69,15 +71,18 @@ class SliceSettings:
     test: float  # evenly_spaced: a front line stops within test * d of another
     starts: int  # evenly_spaced: start lines per interface (evenly along it; 0: edge lines only)
     front_seed: float  # evenly_spaced: a candidate must be this many d from every line (its parent is d away)
+    ramp: float  # nested closed loops joined into a spiral, ramping over this many d (0: loops kept)
 
     phase: float = 0.0  # seeds along the outline and interfaces moved by this many spacings (stagger)
     inset: float = 0.5  # centre lines stay this many line widths inside the outline
+    reach: float = 1.5  # the path distance raster's cutoff, in line widths (steering sees paths this near)
     max_rounds: int = 60
     max_seeds: int = 400  # seeds traced per round (the farthest ones)
     steer_gain: float = 2.0  # turn (rad) per relative spacing error
     block: float = 2.0  # at most one seed per block x block line widths per round
     interface_seeds: bool = True
     every: float = 2.0  # evenly_spaced: candidate seeds every `every` line widths along a parent
+    choose_grid: float = 0.25  # method 'auto': quality raster cell, in line widths
 
 
 @dataclass(kw_only=True)
@@ -106,7 +111,7 @@ def slice_field(fld, cfg: SliceSettings, progress=None) -> Toolpaths:
     gaps fall under another's lines; a field seeded from neither is seeded that far beside the
     first layer's paths instead). `progress(msg)`, when given, is told each layer sliced."""
     t0 = time.perf_counter()
-    raw, rounds = place(fld, cfg)
+    cfg, raw, rounds = _first_layer(fld, cfg)
     first = [simplify(p, cfg.tolerance) for p in raw]
     distinct = [first]
     _tell(progress, cfg, distinct, t0)
@@ -134,6 +139,29 @@ def slice_field(fld, cfg: SliceSettings, progress=None) -> Toolpaths:
     )
 
 
+METHODS = ("interface", "evenly_spaced")
+
+
+def _first_layer(fld, cfg):
+    """(settings with the method resolved, the first layer's paths, rounds). Method 'auto' slices the
+    first layer with both methods and keeps the one with the lower Vector Slicer objective
+    (path_quality, on a raster of `choose_grid` line widths); a tie keeps 'interface'."""
+    if cfg.method != "auto":
+        return (cfg, *place(fld, cfg))
+    from fabkit.lce.path_quality import layer_quality
+
+    best, rounds = None, 0
+    for method in METHODS:
+        c = replace(cfg, method=method)
+        raw, n = place(fld, c)
+        rounds += n
+        paths = [simplify(p, cfg.tolerance) for p in raw]
+        score = layer_quality(fld, paths, cfg.line_width, cfg.choose_grid)["vs_objective"]
+        if best is None or score < best[0]:
+            best = (score, c, raw)
+    return best[1], best[2], rounds
+
+
 def _tell(progress, cfg, distinct, t0) -> None:
     """One progress line for the layer just sliced (the last of `distinct`)."""
     if progress is None:
@@ -154,8 +182,6 @@ def _staggered(fld, cfg, phase, first):
     """One staggered layer: the method's seeds moved by `phase` spacings along the outline and the
     interfaces; where that moves no line (no such seeds, or lines along the interfaces), seeds
     `phase` spacings beside `first` instead."""
-    from dataclasses import replace
-
     from fabkit.lce.slicer.seeding import has_line_seeds
 
     moved = replace(cfg, phase=phase)

@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from fabkit.lce.slicer import seeding
+from fabkit.lce.slicer.ordering import join_loops
 from fabkit.lce.slicer.polyline import path_length
 from fabkit.lce.slicer.raster import DistanceRaster, outline_distance
 from fabkit.lce.slicer.tracing import inside, trace
@@ -27,7 +28,7 @@ class Canvas:
             raise ParameterError("line_width", f"got {d!r}; the shape has no room for a line that wide")
         shapely.prepare(poly)
         self.fld, self.cfg, self.poly = fld, cfg, poly
-        self.ras = DistanceRaster(poly.bounds, cfg.grid * d, 1.5 * d)
+        self.ras = DistanceRaster(poly.bounds, cfg.grid * d, cfg.reach * d)
         self.X, self.Y, self.inside, self.db = outline_distance(self.ras, poly, d)
         self.max_length = 2.0 * fld.domain.length
         self.steer = self.ras.steerer(d, cfg.steer_gain, cfg.steer_max) if cfg.steer_max > 0 else None
@@ -102,7 +103,8 @@ def place_streamlines(fld, cfg, initial_seeds=None):
 
 def place(fld, cfg, initial_seeds=None):
     """(paths of one layer, rounds): the method's first lines (or the streamlines through
-    `initial_seeds`), then farthest-point rounds until no free cell is left."""
+    `initial_seeds`), then farthest-point rounds until no free cell is left; nested closed loops
+    joined into spirals when `ramp` > 0."""
     canvas = Canvas(fld, cfg)
     rounds = 0
     if initial_seeds is not None:
@@ -114,6 +116,8 @@ def place(fld, cfg, initial_seeds=None):
     else:
         pending = seeding.interface_batches(fld, canvas.poly, cfg)
     rounds += _fill(canvas, cfg, pending)
+    if cfg.ramp > 0:
+        return join_loops(canvas.paths, cfg.line_width, cfg.ramp * cfg.line_width), rounds
     return canvas.paths, rounds
 
 

@@ -1,0 +1,96 @@
+"""Toolpath defaults and figures: method 'auto', nested loops joined into spirals, Vector Slicer's
+objective on a hand case."""
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import box
+from toolpath_fields import slice_settings, strip
+
+from fabkit.lce import path_quality as pq
+from fabkit.lce import slicer
+from fabkit.lce.field import DirectorField
+from fabkit.lce.slicer.ordering import join_loops
+
+
+def test_auto_keeps_the_method_with_the_lower_objective():
+    f = strip("S-", 2.0, 4.0)
+    d = 0.25
+    auto = slicer.slice_field(f, slice_settings(d))
+    score = {}
+    for m in ("interface", "evenly_spaced"):
+        tp = slicer.slice_field(f, slice_settings(d, method=m))
+        score[m] = pq.layer_quality(f, tp.layers[0], d, 0.25)["vs_objective"]
+        if m == auto.settings.method:
+            assert all(np.array_equal(a, b) for a, b in zip(auto.layers[0], tp.layers[0]))
+    assert score[auto.settings.method] == min(score.values()) and len(set(score.values())) == 2
+
+
+def _rings(radii, n=400):
+    t = np.linspace(0, 2 * np.pi, n)
+    out = []
+    for r in radii:
+        p = np.column_stack([r * np.cos(t), r * np.sin(t)])
+        p[-1] = p[0]
+        out.append(p)
+    return out
+
+
+def test_concentric_loops_join_into_one_spiral_from_the_inside_out():
+    d, ramp = 0.25, 1.5  # under a quarter of the shortest loop (the cap)
+    rings = _rings([1.5, 1.0, 1.25])  # any order, some clockwise
+    rings[2] = rings[2][::-1]
+    other = np.array([[3.0, 0.0], [4.0, 0.0]])
+    out = join_loops([*rings, other], d, ramp)
+    assert len(out) == 2 and np.array_equal(out[0], other)
+    sp = out[1]
+    r = np.hypot(sp[:, 0], sp[:, 1])
+    # starts on the innermost loop, ends on the outermost half a ramp early, radius never decreasing
+    assert r[0] == pytest.approx(1.0) and r[-1] == pytest.approx(1.5)
+    assert np.all(np.diff(r) > -1e-4)  # chord sag of the given polylines
+    # every ramp climbs one spacing over `ramp` of arc length: the turn off the loops is atan(d / ramp)
+    seg = np.diff(sp, axis=0)
+    s = np.hypot(seg[:, 0], seg[:, 1])
+    slope = np.diff(r) / s
+    assert slope.max() == pytest.approx(d / ramp, rel=0.02)
+    length = sum(slicer.path_length(p) for p in rings)
+    # the loops' length less the half ramp trimmed, plus what the ramps add climbing outward
+    assert slicer.path_length(sp) == pytest.approx(length - 0.5 * ramp + 0.5 * ramp * (0.25 + 0.2), rel=0.005)
+    # one direction of travel throughout (counter-clockwise, as the outermost loop given)
+    ang = np.unwrap(np.arctan2(sp[:, 1], sp[:, 0]))
+    assert np.all(np.diff(ang) > 0)
+
+
+def test_loops_too_far_apart_stay_loops():
+    d = 0.25
+    rings = _rings([1.0, 1.5])  # two spacings apart
+    assert len(join_loops(rings, d, 2.5)) == 2
+
+
+def test_azimuthal_disk_prints_as_one_spiral():
+    disc = shapely.Point(0, 0).buffer(2.0, 256)
+    f = DirectorField(disc, lambda x, y: np.arctan2(y, x) + np.pi / 2)
+    d = 0.25
+    loops = slicer.slice_field(f, slice_settings(d, method="evenly_spaced", spiral_ramp_widths=0.0))
+    spiral = slicer.slice_field(f, slice_settings(d, method="evenly_spaced"))
+    closed = [p for p in loops.layers[0] if np.hypot(*(p[0] - p[-1])) < 1e-9]
+    assert len(closed) >= 5 and len(spiral.layers[0]) <= len(loops.layers[0]) - len(closed) + 1
+    ql, qs = pq.layer_quality(f, loops.layers[0], d), pq.layer_quality(f, spiral.layers[0], d)
+    assert qs["coverage"] > ql["coverage"] - 0.01 and qs["overlap"] < ql["overlap"] + 0.005
+    # the ramps turn atan(1/10) = 5.7 deg off the director: nothing over 10 deg but the centre
+    assert qs["mean_angle_error_deg"] < ql["mean_angle_error_deg"] + 1.5
+    assert qs["frac_length_over_10deg"] < 0.03
+
+
+def test_vs_objective_of_a_hand_case():
+    # one straight line through a one-line-wide strip, the director 30 deg off it
+    d = 0.2
+    f = DirectorField(box(0, 0, 2, d), lambda x, y: np.full(np.broadcast(x, y).shape, math.radians(30)))
+    q = pq.layer_quality(f, [np.array([[0.0, 0.1], [2.0, 0.1]])], d)
+    assert q["mean_angle_error_deg"] == pytest.approx(30.0) and q["frac_length_over_10deg"] == 1.0
+    assert q["coverage"] > 0.99 and q["overlap"] == 0.0 and q["paths"] == 1
+    h = 1 - q["coverage"]
+    assert q["vs_objective"] == pytest.approx((5 * h * h + 40 * (1 - math.cos(math.radians(30))) ** 2) / 46)
+    assert q["vs_objective"] == pytest.approx(0.015608, abs=1e-5)

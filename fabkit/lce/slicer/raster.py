@@ -54,8 +54,12 @@ class DistanceRaster:
 
     def sample(self, p):
         """Bilinear interpolation at points p (n, 2)."""
-        fx = (p[:, 0] - self.x0) / self.h - 0.5
-        fy = (p[:, 1] - self.y0) / self.h - 0.5
+        return self.sample_xy(p[:, 0], p[:, 1])
+
+    def sample_xy(self, x, y):
+        """Bilinear interpolation at the points (x, y)."""
+        fx = (x - self.x0) / self.h - 0.5
+        fy = (y - self.y0) / self.h - 0.5
         # minimum/maximum instead of np.clip: same values, much less overhead on small arrays
         j = np.minimum(np.maximum(np.floor(fx).astype(int), 0), self.nx - 2)
         i = np.minimum(np.maximum(np.floor(fy).astype(int), 0), self.ny - 2)
@@ -73,7 +77,8 @@ class DistanceRaster:
     def sample_with_gradient(self, p):
         """(sample(p), gradient(p)) from one interpolation of the five stencil points."""
         e, n = 0.5 * self.h, len(p)
-        s = self.sample(np.concatenate([p, p + [e, 0.0], p - [e, 0.0], p + [0.0, e], p - [0.0, e]]))
+        x, y = p[:, 0], p[:, 1]
+        s = self.sample_xy(np.concatenate([x, x + e, x - e, x, x]), np.concatenate([y, y, y, y + e, y - e]))
         gx = s[n : 2 * n] - s[2 * n : 3 * n]
         gy = s[3 * n : 4 * n] - s[4 * n :]
         return s[:n], np.column_stack([gx, gy]) / (2 * e)
@@ -133,13 +138,22 @@ class DistanceRaster:
         np.minimum.at(self.d.reshape(-1), flat.ravel(), dist.ravel())
 
 
+_OUTLINES: dict = {}  # the last few outline rasters: every layer of a slice shares its outline
+
+
 def outline_distance(ras: DistanceRaster, poly, offset):
     """Distance of every raster cell centre inside `poly` to its boundary, plus `offset` (-1 outside),
-    with the cell centres and the inside mask: (X, Y, inside, distance)."""
+    with the cell centres and the inside mask: (X, Y, inside, distance) -- fresh arrays, computed once
+    per outline, raster and offset."""
     import shapely
 
-    X, Y = ras.centres()
-    ins = shapely.contains_xy(poly, X, Y)
-    db = np.full(X.shape, -1.0)
-    db[ins] = shapely.distance(poly.boundary, shapely.points(X[ins], Y[ins])) + offset
-    return X, Y, ins, db
+    key = (shapely.to_wkb(poly), ras.x0, ras.y0, ras.h, ras.nx, ras.ny, offset)
+    if key not in _OUTLINES:
+        if len(_OUTLINES) >= 2:
+            del _OUTLINES[next(iter(_OUTLINES))]
+        X, Y = ras.centres()
+        ins = shapely.contains_xy(poly, X, Y)
+        db = np.full(X.shape, -1.0)
+        db[ins] = shapely.distance(poly.boundary, shapely.points(X[ins], Y[ins])) + offset
+        _OUTLINES[key] = (X, Y, ins, db)
+    return tuple(a.copy() for a in _OUTLINES[key])

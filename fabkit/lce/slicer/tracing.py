@@ -20,7 +20,7 @@ def inside(poly, p):
 def _aligned(field, p, ref):
     """Director at p with the sign that continues `ref` (headless field -> oriented step)."""
     n = field.director(p[:, 0], p[:, 1])
-    back = np.sum(n * ref, axis=1) < 0
+    back = n[:, 0] * ref[:, 0] + n[:, 1] * ref[:, 1] < 0
     return np.negative(n, out=n, where=back[:, None])
 
 

@@ -172,3 +172,25 @@ def test_strip_hanging_from_a_table_edge_meets_the_heavy_elastica(mu, tol):
     drop = X[np.abs(pts[:, 0] - 1.0) < 0.2, 2].mean() - X[np.abs(pts[:, 0] - L) < 0.2, 2].mean()
     EI = 3 * mu * W * t**3 / 12
     assert drop == pytest.approx(heavy_elastica_tip(q / EI, L - 1.0), rel=tol)
+
+
+def test_held_weight_figures():
+    """simulate.held_weight from a ramp's peak: grams held, the sheet's own weight and their ratio."""
+    from types import SimpleNamespace
+
+    from fabkit.stages import simulate
+    from fabkit.stages.simulate import Obstacles, Settings
+    from fabkit.stages.simulate import Ramp as RampSettings
+
+    mesh = SimpleNamespace(points=np.array([[0, 0], [10, 0], [0, 10.0]]), triangles=np.array([[0, 1, 2]]))
+    ctx = SimpleNamespace(recipe=SimpleNamespace(fold=SimpleNamespace(thickness=0.4)))
+    curve = SimpleNamespace(force=np.array([0.0, 0.02, 0.0]), peak=1, contacts=np.array([5, 3, 0]))
+    st = Settings(
+        obstacles=Obstacles(sphere=(0, 0, -8, 7.5)),
+        ramp=RampSettings(move="sphere", hold=(0, 0, 1), sheet_density=1.2, object_density=0.24),
+    )
+    h = simulate._held_weight(ctx, st, SimpleNamespace(mesh=mesh), curve)
+    assert h["held_grams"] == pytest.approx(0.02 / 9.81 * 1e3)
+    assert h["sheet_grams"] == pytest.approx(1.2 * 50 * 0.4 * 1e-3)
+    assert h["ratio"] == pytest.approx(h["held_grams"] / h["sheet_grams"]) and h["escaped"]
+    assert h["object_grams"] == pytest.approx(0.24 * 4 / 3 * np.pi * 7.5**3 * 1e-3) and h["object_held"]

@@ -114,6 +114,8 @@ class _Setup:
         base = None if extra is None else extra.forces
         self.base_forces = np.zeros((n, 3)) if base is None else np.array(base, float)
         self.extra = ct.External(n, contact, self.base_forces.copy(), pinned)
+        self.grip_start = X[self.grip].copy()
+        self.sphere_start = None if self.sphere is None else np.array(self.sphere.centre, float)
 
     def _direction(self, ramp: Ramp, X) -> np.ndarray:
         if ramp.direction:
@@ -196,8 +198,9 @@ def run_ramp(
     pred, lam_par: float, lam_perp: float, mu: float, ramp: Ramp, extra=None, *, keep=False, progress=None
 ):
     """Ramp from the actuated prediction `pred` (mesh, result); extra: the prediction's External (contact,
-    loads) or None. Stops early when a moved sphere has escaped (no contact and no force after a
-    peak). keep: also return every state's positions; progress(msg), when given, is told each state."""
+    loads) or None; a moved sphere is extra's own obstacle and is left where the ramp ends. Stops early
+    when a moved sphere has escaped (no contact and no force after a peak). keep: also return every
+    state's positions; progress(msg), when given, is told each state."""
     import time
 
     t0 = time.perf_counter()
@@ -205,8 +208,6 @@ def run_ramp(
         raise ParameterError("steps", f"got {ramp.steps!r}; must be >= 1")
     setup = _Setup(pred, ramp, extra)
     X = pred.result.X.copy()
-    setup.grip_start = X[setup.grip].copy()
-    setup.sphere_start = None if setup.sphere is None else np.array(setup.sphere.centre, float)
     lam = (lam_par, lam_perp)
     levels = np.linspace(0.0, ramp.distance, ramp.steps + 1)
     rows = [(0.0, _reaction(pred, setup, X), True, _contacts(setup, X))]

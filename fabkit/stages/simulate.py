@@ -1,7 +1,10 @@
 """simulate stage: the actuated 3D shape of the director pattern, predicted by the active-shell model
 (fabkit/shell): VTK with director/strain/curvature cell fields, PLY/OBJ, a PNG render, and fold-line
 curvature and fold angles measured on the deformed mesh (compared with the 1D LCE theory when the
-pattern is a single homogeneous fold)."""
+pattern is a single homogeneous fold). With contact or loads, shell.vtk also carries the contact force
+on every node and its self-contact pairs. simulate.ramp adds a quasi-static load ramp after actuation
+(fabkit.shell.experiments): load_curve.csv (displacement, force, converged, contacts), load_curve.png,
+load_end.vtk (the last state), simulate.load_curve and, when a sphere is pulled out, simulate.held_weight."""
 
 from __future__ import annotations
 
@@ -300,7 +303,14 @@ def _load_ramp(ctx: Run, st: Settings, pred, summary: dict, material) -> list[st
 
     rp = st.ramp
     ramp = ex.Ramp(
-        rp.move, rp.distance, rp.steps, tuple(rp.hold), tuple(rp.grip), tuple(rp.direction), st.tol
+        rp.move,
+        rp.distance,
+        rp.steps,
+        tuple(rp.hold),
+        tuple(rp.grip),
+        tuple(rp.direction),
+        tol=st.tol,
+        max_newton=st.max_newton,
     )
     with recipe_keys(SHELL_KEYS):
         curve = ex.run_ramp(pred, *material, ramp, pred.external, progress=prefixed(ctx.progress, "ramp"))

@@ -1,6 +1,7 @@
 """Shell predictor benchmark: run times (targets: S+ 30 x 10 mm at ~2 000 triangles <= 5 s, gripper
-at ~5 000 triangles <= 20 s on 2 cores), validation against closed forms, thickness scaling and
-mesh convergence with the observed order.
+at ~5 000 triangles <= 8 s, <= 30 s with self-contact), validation against closed forms, thickness
+scaling and mesh convergence with the observed order. Times are wall seconds and the process's CPU
+seconds (the machine is shared: CPU is the steadier figure).
 
     python benchmarks/bench_shell.py            # full tables (a few minutes)
     python benchmarks/bench_shell.py --quick    # reduced version (seconds)
@@ -33,6 +34,13 @@ def timed(f, *a, **k):
     return p, time.perf_counter() - t0
 
 
+def cpu_timed(f, *a, **k):
+    """(result, wall seconds, CPU seconds of this process)."""
+    c0 = time.process_time()
+    p, s = timed(f, *a, **k)
+    return p, s, time.process_time() - c0
+
+
 def theory(f, t):
     th = homogeneous(*f.fold_kappa_g, *f.fold_widths, "lce", t, Material(1.0))
     return float(np.ravel(th.kappa)[0]), float(np.ravel(th.alpha[0])[0]), float(np.ravel(th.alpha[1])[0])
@@ -40,24 +48,23 @@ def theory(f, t):
 
 def speed(quick):
     print("\n## Run times (predict: mesh + solve + measure; 2 cores shared)")
-    print(f"{'case':34s} {'triangles':>9s} {'newton':>6s} {'residual':>9s} {'seconds':>8s} {'target':>7s}")
+    head = ("triangles", "newton", "residual", "energy", "wall s", "CPU s", "target")
+    print(f"{'case':34s} " + " ".join(f"{x:>9s}" for x in head))
+    sp = strip("S+", *TOLUENE, 5.0, 30.0)
     cases = [
-        (
-            "S+ 30x10 mm, toluene, t=0.4",
-            strip("S+", *TOLUENE, 5.0, 30.0),
-            TOLUENE,
-            1.2 if quick else 0.62,
-            5.0,
-        ),
-        ("gripper 4 arms, thermal, t=0.4", gripper(*THERMAL), THERMAL, 2.0 if quick else 0.8, 20.0),
+        ("S+ 30x10 mm, toluene, t=0.4", sp, TOLUENE, 1.2 if quick else 0.62, 5.0),
+        ("S+ as lce_s_plus (0.5 mm mesh)", sp, TOLUENE, None if quick else 0.5, None),
+        ("gripper 4 arms, thermal, t=0.4", gripper(*THERMAL), THERMAL, 2.0 if quick else 0.8, 8.0),
     ]
     for name, f, lam, h, target in cases:
-        p, s = timed(predict, f, *lam, 0.4, 1.0, mesh_size=h)
+        if h is None:
+            continue
+        p, s, cpu = cpu_timed(predict, f, *lam, 0.4, 1.0, mesh_size=h)
         r = p.result
-        print(
-            f"{name:34s} {len(p.mesh.triangles):9d} {r.iterations:6d} {r.residual:9.1e} {s:8.2f} "
-            f"{'<= %g' % target if not quick else '-':>7s}"
-        )
+        goal = "-" if quick or target is None else f"<= {target:g}"
+        row = (len(p.mesh.triangles), r.iterations, f"{r.residual:.1e}", f"{r.energy:.6f}")
+        row += (f"{s:.2f}", f"{cpu:.2f}")
+        print(f"{name:34s} " + " ".join(f"{x!s:>9s}" for x in (*row, goal)))
         if name.startswith("gripper"):
             k = [fo["kappa"] for fo in p.folds if fo is not None]
             print(f"{'':34s} arm folds: {len(k)}, fold-line kappa {np.mean(k):.4f} +- {np.std(k):.1e} /mm")
@@ -163,7 +170,7 @@ def convergence(quick):
 
 def contact(quick):
     print("\n## Self-contact (gripper, thermal, t = 0.4; independent triangle-triangle intersection count)")
-    head = ("case", "triangles", "newton", "pairs", "min gap", "crossing", "s")
+    head = ("case", "triangles", "newton", "pairs", "min gap", "crossing", "wall s", "CPU s")
     print(f"{head[0]:14s} " + " ".join(f"{x:>9s}" for x in head[1:]))
     from shell_patterns import intersecting_pairs
 
@@ -171,11 +178,12 @@ def contact(quick):
 
     h = 1.6 if quick else 0.8
     for name, a in (("no contact", None), ("self-contact", Actions(self_contact=True))):
-        p, s = timed(predict, gripper(*THERMAL), *THERMAL, 0.4, 1.0, mesh_size=h, actions=a)
+        p, s, cpu = cpu_timed(predict, gripper(*THERMAL), *THERMAL, 0.4, 1.0, mesh_size=h, actions=a)
         c = p.contact
         npair, gap = (len(c.pairs), c.gaps.min() if len(c.gaps) else np.nan) if c is not None else (0, np.nan)
         cross = len(intersecting_pairs(p.result.X, p.mesh.triangles))
-        row = (len(p.mesh.triangles), p.result.iterations, npair, f"{gap:.3f}", cross, f"{s:.1f}")
+        row = (len(p.mesh.triangles), p.result.iterations, npair, f"{gap:.3f}", cross)
+        row += (f"{s:.1f}", f"{cpu:.1f}")
         print(f"{name:14s} " + " ".join(f"{x!s:>9s}" for x in row))
 
 

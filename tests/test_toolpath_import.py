@@ -68,5 +68,5 @@ def test_imported_disks_are_filled(kind):
     # the lines splay, at up to 5 deg of angle error
     assert tp.settings.method == "evenly_spaced"
     assert q["coverage"] > 0.92 and q["overlap"] < 0.14 and q["mean_angle_error_deg"] < 5.0
-    if kind == "azimuthal":  # the nested loops printed as one spiral (and a few arcs at the rim)
-        assert q["paths"] <= 6 and q["overlap"] < 0.01
+    if kind == "azimuthal":  # the inset rim ring and the loops inside it printed as one spiral
+        assert q["paths"] == 1 and q["coverage"] > 0.985 and q["overlap"] < 0.001

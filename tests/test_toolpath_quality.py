@@ -84,6 +84,23 @@ def test_azimuthal_disk_prints_as_one_spiral():
     assert qs["frac_length_over_10deg"] < 0.03
 
 
+def test_edge_rings_where_the_director_follows_the_outline_all_round():
+    from fabkit.lce.slicer.seeding import edge_rings
+
+    d = 0.2
+    disc = shapely.Point(0, 0).buffer(2.0, 64).buffer(-0.5 * d)
+    azimuthal = DirectorField(disc, lambda x, y: np.arctan2(y, x) + np.pi / 2)
+    rings = edge_rings(azimuthal, disc, d, math.radians(10), 0.05)
+    assert len(rings) == 1 and np.array_equal(rings[0][0], rings[0][-1])
+    assert np.hypot(*rings[0].T).min() > 1.9 - 1e-3
+    radial = DirectorField(disc, lambda x, y: np.arctan2(y, x))
+    assert edge_rings(radial, disc, d, math.radians(10), 0.05) == []
+    # a box: the director along two sides only, no ring
+    rect = box(0, 0, 4, 2)
+    along_x = DirectorField(rect, lambda x, y: np.zeros(np.broadcast(x, y).shape))
+    assert edge_rings(along_x, rect, d, math.radians(10), 0.05) == []
+
+
 def test_vs_objective_of_a_hand_case():
     # one straight line through a one-line-wide strip, the director 30 deg off it
     d = 0.2

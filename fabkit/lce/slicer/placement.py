@@ -43,8 +43,8 @@ class Canvas:
         """Free distance at p: to the nearest accepted path or the outline, whichever is nearer."""
         return np.minimum(self.ras.sample(p), self.outline(p))
 
-    def trace(self, seeds, halt=None):
-        return trace(self.fld, self.poly, seeds, self.cfg.step, self.max_length, self.steer, halt)
+    def trace(self, seeds, halt=None, untraced=None):
+        return trace(self.fld, self.poly, seeds, self.cfg.step, self.max_length, self.steer, halt, untraced)
 
     def keep(self, run):
         self.ras.stamp(run)
@@ -52,6 +52,13 @@ class Canvas:
 
     def long_enough(self, run) -> bool:
         return run is not None and path_length(run) >= self.cfg.min_length
+
+    def accept(self, lines):
+        """Accept the given lines as they are (those long enough); returns them."""
+        new = [p for p in lines if self.long_enough(p)]
+        for p in new:
+            self.keep(p)
+        return new
 
     def grow(self, seeds, free, limit):
         """Trace the seeds inside the outline at least `free` line widths from everything in one
@@ -140,8 +147,9 @@ def _accept_farthest_first(canvas, cfg, seeds, tried):
     """Trace the seeds; accept the traces farthest first (free distance at the seed, ties by seed
     order), each cut within `stop * d` of an accepted path; mark the cells around failed seeds."""
     d = cfg.line_width
-    traces, idx = canvas.trace(seeds)
-    for k in np.lexsort((np.arange(len(seeds)), -canvas.free(seeds))):
+    free = canvas.free(seeds)
+    traces, idx = canvas.trace(seeds, untraced=free < cfg.seed * d)  # these fail the seed check below
+    for k in np.lexsort((np.arange(len(seeds)), -free)):
         pth, i0 = traces[k], idx[k]
         run = None
         if len(pth) >= 2:

@@ -39,6 +39,42 @@ def edge_seeds(fld, poly, d, max_angle, phase=0.0):
     return np.vstack(out) if out else np.zeros((0, 2))
 
 
+def edge_rings(fld, poly, d, max_angle, step):
+    """The rings of the inset outline (points `step` apart, closed) that the director follows all
+    round within max_angle (breaks shorter than a line width, at outline corners, bridged): there
+    the line next to the outline is the inset ring itself, where a streamline would drift off an
+    outline that is not quite a streamline (a pixel outline)."""
+    import shapely
+
+    rings = [np.asarray(r.coords) for g in shapely.get_parts(poly) for r in [g.exterior, *g.interiors]]
+    out = []
+    for ring in rings:
+        q = resample(ring, step)
+        if len(q) < 4:
+            continue
+        # cyclic tangent (q[-1] == q[0]) over +-d/2: a pixel outline's steps average out
+        k = max(1, min(int(round(0.5 * d / step)), (len(q) - 1) // 4))
+        t = np.roll(q[:-1], -k, axis=0) - np.roll(q[:-1], k, axis=0)
+        t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-300)
+        n = fld.director(q[:-1, 0], q[:-1, 1])
+        ok = np.abs(np.sum(n * t, axis=1)) >= math.cos(max_angle)
+        if all(m * step < d for _, m in _runs(~ok)):
+            out.append(q)
+    return out
+
+
+def _runs(ok):
+    """(first index, length) of the runs of the cyclic mask ok; [(0, len)] when it holds everywhere."""
+    m = len(ok)
+    if ok.all():
+        return [(0, m)]
+    start = int(np.argmin(ok))  # a False point: no run wraps past it
+    good = ok[(np.arange(m) + start) % m].astype(int)
+    edges = np.diff(np.concatenate([[0], good, [0]]))
+    a, b = np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]
+    return [((i + start) % m, j - i) for i, j in zip(a, b)]
+
+
 def batches(seeds, stride):
     """Seeds in `stride` interleaved batches: traced one batch after the other, each path is steered
     against its already accepted neighbour (a vectorised sweep)."""
@@ -122,7 +158,8 @@ def shift_seeds(paths, d, frac=0.5):
 # method 'evenly_spaced'
 # ---------------------------------------------------------------------------------------------
 def front(canvas, cfg) -> int:
-    """Evenly spaced streamlines after Jobard & Lefer (1997): start from the edge lines and the
+    """Evenly spaced streamlines after Jobard & Lefer (1997): start from the edge lines (inset rings
+    the director follows all round, `edge_rings`, and streamlines from `edge_seeds`) and the
     streamlines through `starts` points spread evenly along each interface, then, generation by
     generation, seed candidates one line width beside every line of the last generation (every
     `every` d along it, both sides, offset along the local director normal); candidates at least
@@ -135,8 +172,9 @@ def front(canvas, cfg) -> int:
     d = cfg.line_width
     limit = cfg.test * d
     paths = []
-    if cfg.edge > 0:
-        paths = canvas.grow(edge_seeds(canvas.fld, canvas.poly, d, cfg.edge, cfg.phase), cfg.seed, limit)
+    if cfg.edge > 0:  # rings the director follows all round, then streamlines from the other edges
+        paths = canvas.accept(edge_rings(canvas.fld, canvas.poly, d, cfg.edge, cfg.step))
+        paths += canvas.grow(edge_seeds(canvas.fld, canvas.poly, d, cfg.edge, cfg.phase), cfg.seed, limit)
     starts = _front_starts(canvas, cfg.starts, bool(paths), cfg.phase * d)
     if len(starts):
         paths += canvas.grow(starts, cfg.seed, limit)

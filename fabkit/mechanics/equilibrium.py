@@ -376,6 +376,15 @@ class _NarrowEnergy:
         return float(q @ rho), ubar, tau, rho, alpha, kappa
 
 
+def narrow_energy(l, kg1, kg2, w1, w2, hinge, thickness, material, branch: str = "paper") -> _NarrowEnergy:
+    """The discrete energy `inhomogeneous` minimises (free or lce hinge), for codes that solve or
+    differentiate the equilibrium themselves: kg_i are kappa_g_i at the uniform nodes l; calling it with u
+    (kappa^2 = bound^2 + u^2, .b the bound) gives (energy, gradient in u, tau, rho, alpha, kappa)."""
+    l, kg1, kg2 = (np.asarray(x, float) for x in (l, kg1, kg2))
+    w = [float(w1), float(w2)]
+    return _NarrowEnergy(l, [kg1, kg2], w, hinge, thickness, material, branch, None, None)
+
+
 def _start_kappa(kg, w, b, us, hinge, thickness, material, branch, spring, kappa0):
     """Initial kappa: the given kappa0 (kept above the bound), else the local homogeneous equilibrium."""
     n = len(b)

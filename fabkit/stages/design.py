@@ -233,8 +233,8 @@ def _curve_state(settings: Settings, target, source) -> dict:
     return {"mode": "curve", "curve": curve, "fold_angle_deg": math.degrees(settings.fold_angle)}
 
 
-def _forward_recipe(ctx: Run, settings: Settings, target, forms, source) -> tuple[dict, str]:
-    w = settings.widths
+def _forward_recipe(ctx: Run, settings: Settings, target, forms, source, widths=None) -> tuple[dict, str]:
+    w = settings.widths if widths is None else widths
     if settings.mode == "equilibrium":
         state = {"mode": "equilibrium"}
     else:
@@ -331,46 +331,79 @@ def _points_info(target) -> dict:
 
 def _run_space_equilibrium(ctx: Run, settings: Settings, target, t0: float) -> StageResult:
     """A twisted target through the pieces' free-hinge equilibrium: kappa_g_i(l) fitted (design.equilibrium)
-    and checked by the shape stage's own equilibrium solve; the deviation is reported as found."""
+    and checked by the shape stage's own equilibrium solve on the fine grid; where the rulings cannot reach
+    the requested free edge the pieces are narrowed to the width limit and fitted again; the deviation and
+    the widths are reported as found."""
     import time
 
-    from fabkit.design import equilibrium as eqd
     from fabkit.io.common import write_csv
     from fabkit.io.design_io import write_recipe_yaml
 
-    keys = {"w1": "design.widths.0", "w2": "design.widths.1", "fold_angle": "design.fold_angle_deg"}
-    with recipe_keys(keys):
-        fit = eqd.fit(target, settings.widths, settings.fold_angle, "free", settings.thickness, _paper(ctx))
+    requested = tuple(float(w) for w in settings.widths)
+    fit, fns, fc = _fit_and_check(ctx, settings, target, requested, None)
+    iterations, widths = fit.iterations, requested
+    if not _admissible(widths, fc.width_limit):
+        narrower = tuple(min(w, 0.95 * v) for w, v in zip(widths, fc.width_limit))
+        if min(narrower) > 0.05 * min(requested):  # a usable piece: fit again at the admissible widths
+            fit, fns, fc = _fit_and_check(ctx, settings, target, narrower, fit.coefficients)
+            iterations, widths = iterations + fit.iterations, narrower
+    _check_pieces(ctx, fns, widths, target.length, True)
     forms = list(fit.expressions)
-    fns = [_expression(f, f"design.flanks.{i}") for i, f in enumerate(forms)]
-    fns = [lambda s, f=f: f(s, target.length) + 0.0 * s for f in fns]
-    _check_pieces(ctx, fns, settings.widths, target.length, True)
-    fc = _equilibrium_check(ctx, settings, target, fns)
-    data, note = _forward_recipe(ctx, settings, target, forms, None)
+    data, note = _forward_recipe(ctx, settings, target, forms, None, widths)
     files = [write_recipe_yaml(ctx.out / "design.yaml", data, note)]
     files += _line_files(ctx.out, target.l, target.r, fc.achieved, write_csv)
     if settings.plot:
         files.append(_plot(ctx.out, ctx.recipe.name, target, fc))
     L = target.length
+    reached = bool(fc.max_deviation <= 0.01 * L)
     summary = {
         "mode": "equilibrium",
         "target": target.kind,
         "length": L,
-        "widths": list(settings.widths),
+        "widths_requested": list(requested),
+        "widths": list(widths),
         "kappa_g": forms,
         "max_deviation": fc.max_deviation,
         "rms_deviation": fc.rms_deviation,
         "max_deviation_relative": fc.max_deviation / L,
         "rms_deviation_relative": fc.rms_deviation / L,
-        "reached_1_percent": bool(fc.max_deviation <= 0.01 * L),
+        "reached_1_percent": reached,
+        "verdict": "target reached within 1 % of the length"
+        if reached
+        else "target not reached: achieved_line.csv is the closest equilibrium line found",
         "rulings_clamped_fraction": list(fc.clamped_fraction),
         "ruling_width_limits": [v if v < float("inf") else None for v in fc.width_limit],
-        "pieces_admissible": bool(all(w <= v for w, v in zip(settings.widths, fc.width_limit))),
-        "fit": {"success": fit.success, "message": fit.message, "coarse_max_deviation": fit.max_deviation},
-        "iterations": fit.iterations,
+        "pieces_admissible": _admissible(widths, fc.width_limit),
+        "fit": {
+            "message": fit.message,
+            "coarse_max_deviation": fit.max_deviation,
+            "energy_evaluations": fit.evaluations,
+        },
+        "iterations": iterations,
         "seconds": round(time.perf_counter() - t0, 4),
     }
+    summary.update(_points_info(target))
     return StageResult(files, {"design": summary}, fit)
+
+
+def _admissible(widths, limits) -> bool:
+    return bool(all(w <= v for w, v in zip(widths, limits)))
+
+
+def _fit_and_check(ctx: Run, settings: Settings, target, widths, start):
+    """The fitted pieces at these widths, their kappa_g(l) as design.yaml writes them, and the check."""
+    import numpy as np
+
+    from fabkit.design import equilibrium as eqd
+
+    keys = {"w1": "design.widths.0", "w2": "design.widths.1", "fold_angle": "design.fold_angle_deg"}
+    with recipe_keys(keys):
+        fit = eqd.fit(
+            target, widths, settings.fold_angle, "free", settings.thickness, _paper(ctx), start=start
+        )
+    fns = [_expression(f, f"design.flanks.{i}") for i, f in enumerate(fit.expressions)]
+    fns = [lambda s, f=f: f(s, target.length) + 0.0 * np.asarray(s, float) for f in fns]
+    return fit, fns, _equilibrium_check(ctx, settings, target, fns, widths, (fit.l, fit.kappa))
 
 
 def _paper(ctx: Run):
@@ -380,20 +413,30 @@ def _paper(ctx: Run):
     return Material(m.shear_modulus, m.young_modulus, m.poisson, lce=False)
 
 
-def _equilibrium_check(ctx: Run, settings: Settings, target, fns):
-    """The line the designed pieces settle at (free hinge, the shape stage's equilibrium solver and
-    node count), built and measured against the target."""
+def _equilibrium_check(ctx: Run, settings: Settings, target, fns, widths=None, warm=None):
+    """The line the designed pieces settle at (free hinge, the shape stage's equilibrium energy and node
+    count), built and measured against the target. Without `warm` the shape stage's own solver; with warm
+    = (l, kappa) of a coarser solve, projected Newton steps on the same energy from there
+    (design.equilibrium.equilibrium: quadratic convergence where L-BFGS-B takes thousands of steps)."""
+    import numpy as np
+
+    from fabkit.design import equilibrium as eqd
     from fabkit.design import forward
     from fabkit.mechanics import equilibrium as eqm
 
     paper = _paper(ctx)
-    w1, w2 = settings.widths
+    widths = settings.widths if widths is None else widths
     nodes = ctx.settings("shape").equilibrium_nodes
+    L, t = target.length, settings.thickness
     with recipe_keys({"w1": "design.widths.0", "w2": "design.widths.1"}):
-        eq = eqm.inhomogeneous(*fns, w1, w2, target.length, "free", settings.thickness, paper, n=nodes)
+        if warm is not None:
+            k0 = np.interp(np.linspace(0.0, L, nodes), *warm)
+            l, kappa, tau, steps, _ = eqd.equilibrium(fns, widths, L, "free", t, paper, nodes, k0)
+            return forward.check_line(fns, widths, target.l, target.r, l, kappa, tau, steps)
+        eq = eqm.inhomogeneous(*fns, *widths, L, "free", t, paper, n=nodes)
     if not eq.success:
         raise SpecError("design.mode", f"the designed pieces' equilibrium was not found: {eq.message}")
-    return forward.check_line(fns, settings.widths, target.l, target.r, eq.l, eq.kappa, eq.tau, eq.iterations)
+    return forward.check_line(fns, widths, target.l, target.r, eq.l, eq.kappa, eq.tau, eq.iterations)
 
 
 def _check_pieces(ctx: Run, fns, widths, L: float, varying: bool) -> None:

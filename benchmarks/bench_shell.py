@@ -268,6 +268,31 @@ def resting(quick):
         )
 
 
+def holding(quick):
+    print(
+        "\n## Holding test (gripper, thermal, t = 0.4, self-contact, centre held within 1.5 mm; a ball under"
+        " the centre square during actuation, then pulled away until it escapes; frictionless)"
+    )
+    from fabkit.shell.contact import node_areas
+    from fabkit.shell.experiments import Ramp, run_ramp
+    from fabkit.shell.predict import Actions
+
+    head = ("ball R mm", "tris", "converged", "start N", "peak N", "held g", "x own wt", "states", "s")
+    print(" ".join(f"{x:>9s}" for x in head))
+    h = 1.6
+    for R in (7.5,) if quick else (4.5, 6.0, 7.5):
+        t0 = time.perf_counter()
+        a = Actions(self_contact=True, sphere=(0.0, 0.0, -(R + 0.25), R), pin=(0.0, 0.0, 1.5))
+        p = predict(gripper(*THERMAL), *THERMAL, 0.4, 1.0, mesh_size=h, actions=a)
+        c = run_ramp(p, *THERMAL, 1.0, Ramp("sphere", 2 * R, 8, hold=(0.0, 0.0, 1.5)), p.external)
+        own = 1.2 * float(node_areas(p.mesh.points, p.mesh.triangles).sum()) * 0.4 * 1e-3  # g
+        held = max(float(c.force.max()), 0.0) / 9.81 * 1e3
+        row = (f"{R:g}", str(len(p.mesh.triangles)), str(p.result.success), f"{c.force[0]:.4f}")
+        row += (f"{c.force.max():.4f}", f"{held:.3f}", f"{held / own:.2f}", str(len(c.force)))
+        print(" ".join(f"{x:>9s}" for x in row) + f" {time.perf_counter() - t0:9.1f}")
+    print("(start N < 0: the sheet pushes the ball away; the paper's gripper, 0.48 g, lifts ~40x its weight)")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="reduced version (a few seconds)")
@@ -282,11 +307,13 @@ def main(argv=None):
             "convergence",
             "tensile_classes",
             "resting",
+            "holding",
         ),
     )
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
-    for part in (speed, contact, cones, strips, thickness, convergence, tensile_classes, resting):
+    parts = (speed, contact, cones, strips, thickness, convergence, tensile_classes, resting, holding)
+    for part in parts:
         if a.only in (None, part.__name__):
             part(a.quick)
     print(f"\ntotal {time.perf_counter() - t0:.1f} s")

@@ -102,11 +102,12 @@ def _step(field, poly, lanes, h, steer, halt):
     return qn, np.where(np.isfinite(k4), k4, k1), moved, stop
 
 
-def trace(field, poly, seeds, step, max_length, steer=None, halt=None):
+def trace(field, poly, seeds, step, max_length, steer=None, halt=None, untraced=None):
     """Streamlines through `seeds` (m, 2), both ways, until they leave `poly` (prepared shapely
     polygon), stall or close on themselves. Returns (list of (n, 2) arrays, seed index in each).
     `steer(points, step_vectors) -> step_vectors` may turn each step (spacing control);
-    `halt(points) -> bool mask` ends a lane after the step that reaches a True point."""
+    `halt(points) -> bool mask` ends a lane after the step that reaches a True point; the seeds
+    where the mask `untraced` is True are not traced (their path is the seed alone)."""
     seeds = np.asarray(seeds, float).reshape(-1, 2)
     m = len(seeds)
     if m == 0:
@@ -114,6 +115,8 @@ def trace(field, poly, seeds, step, max_length, steer=None, halt=None):
     n0 = field.director(seeds[:, 0], seeds[:, 1])
     both = np.vstack([seeds, seeds])
     running = np.all(np.isfinite(np.vstack([n0, -n0])), axis=1) & inside(poly, both)
+    if untraced is not None:
+        running &= ~np.concatenate([untraced, untraced])
     lanes = _Lanes(seeds, n0, running)
     hist_lane, hist_pt = [np.arange(2 * m)], [both]  # every accepted step, lane by lane
     for _ in range(int(math.ceil(max_length / step)) + 2):

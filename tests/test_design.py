@@ -226,4 +226,8 @@ def test_space_curve_equilibrium_design_reports_its_deviation(tmp_path):
     assert d["iterations"] > 0 and d["pieces_admissible"] == all(
         w <= v for w, v in zip(d["widths"], d["ruling_width_limits"])
     )
-    assert "mode: equilibrium" in (out / "design.yaml").read_text()
+    assert d["pieces_admissible"] and d["rulings_clamped_fraction"] == [0.0, 0.0]
+    assert all(w <= r for w, r in zip(d["widths"], d["widths_requested"]))
+    recipe = api.load(out / "design.yaml")
+    assert [f.width for f in recipe.fold.flanks] == d["widths"]
+    assert recipe.state.mode == "equilibrium"

@@ -22,6 +22,7 @@ PATTERNS = ("S+", "S-", "A+", "A-")
 
 @dataclass(kw_only=True)
 class LCEWidth(Outcome):
+    pattern: str
     width: float  # printed strip width W of each flank, mm
     kappa: float  # forward equilibrium curvature at W, 1/mm
     target: float
@@ -80,6 +81,7 @@ def strip_width(
         message="closed-form power laws refined by Brent's method on the forward equilibrium",
         iterations=calls[0],
         seconds=time.perf_counter() - t0,
+        pattern=pattern,
         width=W,
         kappa=float(eq.kappa),
         target=float(kappa),
@@ -89,3 +91,25 @@ def strip_width(
         alpha=tuple(eq.alpha),
         at_bound=bool(eq.at_bound),
     )
+
+
+def choose_pattern(
+    kappa: float,
+    fold_angle: float,
+    thickness: float,
+    lambdas: tuple[float, float],
+    material: Material,
+    hinge: str = "lce",
+) -> tuple[LCEWidth, list[LCEWidth]]:
+    """For a target pair (fold-line curvature, fold angle a1 - a2 in (-pi, pi], negative: folding the other
+    way): each class's exact width for kappa
+    (strip_width) and the fold angle it then folds to; the class whose angle is closest is chosen (the
+    width fixes kappa exactly, so the angle is what the class can offer, reported with its error)."""
+    designs = [strip_width(p, kappa, thickness, lambdas, material, hinge) for p in PATTERNS]
+    best = min(designs, key=lambda d: abs(wrapped(d.alpha[0] - d.alpha[1] - fold_angle)))
+    return best, designs
+
+
+def wrapped(angle: float) -> float:
+    """An angle in (-pi, pi]: the minus classes fold to a1 - a2 past pi, i.e. the other way."""
+    return float(math.pi - (math.pi - angle) % (2 * math.pi))

@@ -85,6 +85,15 @@ class Settings:
         doc="points: rms distance allowed between the points and the quintic spline through them (0: the "
         "spline passes through every point); the target line is that spline",
     )
+    lce_fold_angle: float | None = setting(
+        None,
+        lo=-179.9,
+        hi=179.9,
+        unit="deg",
+        doc="lce: target fold angle a1 - a2 (negative: folding the other way) beside the target kappa; "
+        "chooses the pattern class (S+, S-, A+, A-) whose exact-width fold comes closest, replacing "
+        "fold.lce.pattern",
+    )
     plot: bool = setting(True, doc="write design.png")
 
 
@@ -305,7 +314,7 @@ def _run_isometric(ctx: Run, settings: Settings) -> StageResult:
         "split": split,
         "fold_angle": settings.fold_angle,
         "widths": list(settings.widths),
-        "width_limits": [f.max_width for f in d.flanks],
+        "width_limits": [f.max_width if f.max_width < float("inf") else None for f in d.flanks],
         "kappa_g_factors": [f.factor for f in d.flanks],
         "max_deviation": fc.max_deviation,
         "rms_deviation": fc.rms_deviation,
@@ -472,7 +481,7 @@ def _plot(out, name, target, fc) -> str:
 # ------------------------------------------------------------------------------------------------
 # lce
 # ------------------------------------------------------------------------------------------------
-def _lce_recipe(ctx: Run, width: float) -> dict:
+def _lce_recipe(ctx: Run, width: float, pattern: str) -> dict:
     """The recipe's fold with fold.lce.width set to the design, its state, material and print settings,
     and the LCE stages."""
     import copy
@@ -480,6 +489,7 @@ def _lce_recipe(ctx: Run, width: float) -> dict:
     raw = ctx.recipe.raw
     fold = copy.deepcopy(raw["fold"])
     fold["lce"]["width"] = width
+    fold["lce"]["pattern"] = pattern
     data = {"name": f"{ctx.recipe.name}_design", "fold": fold}
     if raw.get("state") is not None:
         data["state"] = copy.deepcopy(raw["state"])
@@ -497,27 +507,38 @@ def _material(ctx: Run) -> dict:
     return out
 
 
-def _run_lce(ctx: Run, settings: Settings) -> StageResult:
-    from fabkit.design.lce import strip_width
-    from fabkit.io.design_io import write_recipe_yaml
+def _lce_design(ctx: Run, settings: Settings):
+    """(the design, every class's design when a fold angle chooses the class, else None)."""
+    from fabkit.design.lce import choose_pattern, strip_width
     from fabkit.mechanics.energy import Material
 
     f, m = ctx.recipe.fold, ctx.recipe.material
     material = Material(m.shear_modulus, m.young_modulus, m.poisson, lce=m.preset != "paper")
+    args = (settings.target.kappa, f.thickness, ctx.recipe.lambdas(), material, f.hinge.model)
     with recipe_keys({"pattern": "fold.lce.pattern", "hinge": "fold.hinge.model"}):
-        res = strip_width(
-            f.lce.pattern, settings.target.kappa, f.thickness, ctx.recipe.lambdas(), material, f.hinge.model
-        )
-    data = _lce_recipe(ctx, res.width)
+        if settings.lce_fold_angle is not None:
+            return choose_pattern(args[0], settings.lce_fold_angle, *args[1:])
+        return strip_width(f.lce.pattern, *args), None
+
+
+def _run_lce(ctx: Run, settings: Settings) -> StageResult:
+    from fabkit.design.lce import wrapped
+    from fabkit.io.design_io import write_recipe_yaml
+
+    f = ctx.recipe.fold
+    res, candidates = _lce_design(ctx, settings)
+    data = _lce_recipe(ctx, res.width, res.pattern)
     note = (
         f"Designed by `fabkit run` of {ctx.recipe.name} (design stage, mode lce): strip width for a fold-line"
-        f"\ncurvature of {settings.target.kappa!r} /mm at thickness {f.thickness:g} mm."
+        f"\ncurvature of {settings.target.kappa!r} /mm at thickness {f.thickness:g} mm. Its simulate stage"
+        "\nreports the shell's fold curvature (simulate.folds) beside the 1D theory's (simulate.theory)."
     )
     files = [write_recipe_yaml(ctx.out / "design.yaml", data, note)]
+    fold_angle = wrapped(res.alpha[0] - res.alpha[1])
     summary = {
         "mode": "lce",
         "target": "kappa",
-        "pattern": f.lce.pattern,
+        "pattern": res.pattern,
         "target_kappa": res.target,
         "width": res.width,
         "kappa": res.kappa,
@@ -525,9 +546,18 @@ def _run_lce(ctx: Run, settings: Settings) -> StageResult:
         "kappa_g": list(res.kappa_g),
         "actuated_widths": list(res.actuated_widths),
         "alpha": list(res.alpha),
-        "fold_angle": res.alpha[0] - res.alpha[1],
+        "fold_angle": fold_angle,
         "at_bound": res.at_bound,
         "iterations": res.iterations,
         "seconds": round(res.seconds, 4),
     }
+    if candidates is not None:
+        summary["target_fold_angle"] = settings.lce_fold_angle
+        summary["fold_angle_error"] = abs(wrapped(fold_angle - settings.lce_fold_angle))
+        summary["candidates"] = [
+            {"pattern": d.pattern, "width": d.width, "fold_angle": wrapped(d.alpha[0] - d.alpha[1])}
+            for d in candidates
+        ]
+        summary["iterations"] = sum(d.iterations for d in candidates)
+        summary["seconds"] = round(sum(d.seconds for d in candidates), 4)
     return StageResult(files, {"design": summary}, res)

@@ -154,39 +154,31 @@ class Contact:
         self.self_contact = self_contact
         self.obstacles = list(obstacles)
         self._excluded = None
-        self._lists = []  # (positions, vertices, triangles): candidate lists, see `_pairs`
+        self._recent = []  # (positions, vertices, triangles) of the last two candidate searches
 
     def _pairs(self, X):
         """(vertex, triangle) candidates: centroid within dc + the triangle's circumradius, not a
-        neighbour on the reference sheet (see `_neighbours`). Taken from a list made with a margin m
-        at a nearby configuration (a Verlet list): while no node has moved more than m / 4 since, a
-        vertex and centroid within dc + radius now were within dc + radius + m then (each moved
-        <= m / 4, the radius grew <= m / 2), so the list holds every candidate."""
+        neighbour on the reference sheet (see `_neighbours`). The Newton solver asks at the same
+        positions twice in a row (energy then gradient at a trial point, gradient then Hessian at an
+        iterate): the last two answers are kept."""
+        for Xk, v, t in self._recent:
+            if np.array_equal(X, Xk):
+                return v, t
+        v, t = self._candidates(X)
+        self._recent = [(X.copy(), v, t), *self._recent[:1]]
+        return v, t
+
+    def _candidates(self, X):
+        from scipy.spatial import cKDTree
+
         P = X[self.tri]
         cen = P.mean(axis=1)
         rad = np.max(np.linalg.norm(P - cen[:, None], axis=2), axis=1)
-        margin = 2 * self.dc
-        for Xref, v, t in self._lists:
-            moved = X - Xref
-            if np.max(np.einsum("ij,ij->i", moved, moved)) <= (margin / 4) ** 2:
-                break
-        else:
-            v, t = self._candidates(X, cen, rad, margin)
-            self._lists = [(X.copy(), v, t), *self._lists[:1]]  # the iterate and a trial point
-        d = X[v] - cen[t]
-        keep = np.einsum("ij,ij->i", d, d) < (self.dc + rad[t]) ** 2
-        return v[keep], t[keep]
-
-    def _candidates(self, X, cen, rad, margin: float):
-        """Vertex-triangle pairs with the vertex within dc + radius + margin of the centroid, not
-        neighbours on the reference sheet."""
-        from scipy.spatial import cKDTree
-
         near = cKDTree(X).sparse_distance_matrix(
-            cKDTree(cen), self.dc + float(rad.max()) + margin, output_type="ndarray"
+            cKDTree(cen), self.dc + float(rad.max()), output_type="ndarray"
         )
         v, t = near["i"].astype(np.int64), near["j"].astype(np.int64)
-        keep = near["v"] < self.dc + rad[t] + margin
+        keep = near["v"] < self.dc + rad[t]
         v, t = v[keep], t[keep]
         key = v * len(self.tri) + t
         if self._excluded is None:

@@ -104,21 +104,45 @@ def _patches(points, tri):
         from scipy.spatial import cKDTree
 
         _, near = cKDTree(points).query(c[bad], k=min(14, len(points)))
-
-        def grow(chosen, cands):
-            chosen, cands = list(chosen), [v for v in cands if v not in chosen]
-            while len(chosen) < 6:
-                conds = [_cond(points, chosen + [v]) for v in cands]
-                chosen.append(cands.pop(int(np.argmin(conds))))
-            return chosen, _cond(points, chosen)
-
-        for i, t in enumerate(bad):
-            base = [int(v) for v in tri[t]]
-            cands = [int(v) for v in near[i]]
-            opp_ok = [int(v) for v in patch[t, 3:] if v >= 0]
-            best = min((grow(base + opp_ok, cands), grow(base, cands)), key=lambda r: r[1])
-            patch[t] = best[0]
+        near = near.reshape(len(bad), -1)
+        own = patch[bad]
+        n_opp = (own[:, 3:] >= 0).sum(axis=1)
+        with_opp, with_opp_cond = np.zeros((len(bad), 6), np.int64), np.zeros(len(bad))
+        for k in np.unique(n_opp):  # the triangle's own opposite nodes first, grouped by their number
+            rows = np.flatnonzero(n_opp == k)
+            opp = own[rows, 3:]
+            start = np.column_stack([own[rows, :3], opp[opp >= 0].reshape(len(rows), k)])
+            with_opp[rows], with_opp_cond[rows] = _grow(points, start, near[rows])
+        alone, alone_cond = _grow(points, own[:, :3], near)
+        patch[bad] = np.where((with_opp_cond <= alone_cond)[:, None], with_opp, alone)
     return patch
+
+
+def _grow(points, chosen, cands):
+    """Six-node fits completed greedily for a batch: to each row of chosen (B, k) add, one at a time,
+    the candidate of its row (B, m) that gives the best-conditioned fit. (patches (B, 6), conditions)."""
+    rows = np.arange(len(chosen))
+    free = (cands[:, :, None] != chosen[:, None, :]).all(axis=2)
+    while chosen.shape[1] < 6:
+        conds = np.full(cands.shape, np.inf)
+        for j in range(cands.shape[1]):
+            ok = np.flatnonzero(free[:, j])
+            if len(ok):
+                conds[ok, j] = _conds(points, np.column_stack([chosen[ok], cands[ok, j]]))
+        pick = np.argmin(conds, axis=1)
+        chosen = np.column_stack([chosen, cands[rows, pick]])
+        free[rows, pick] = False
+    return chosen, _conds(points, chosen)
+
+
+def _conds(points, idx):
+    """Condition numbers of the quadratic fits through the node rows idx (B, k) (with fewer than six
+    nodes, of the columns they can determine)."""
+    p = points[idx]
+    c = p[:, :3].mean(axis=1)
+    h = np.sqrt(np.abs(_cross2(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])) + 1e-300)
+    sv = np.linalg.svd(_vander(p, c, h), compute_uv=False)
+    return sv[:, 0] / np.maximum(sv[:, -1], 1e-300)
 
 
 def _cross2(a, b):
@@ -129,17 +153,6 @@ def _vander(pts, c, h):
     u = (pts[..., 0] - c[..., None, 0]) / h[..., None]
     v = (pts[..., 1] - c[..., None, 1]) / h[..., None]
     return np.stack([np.ones_like(u), u, v, u * u, u * v, v * v], axis=-1)
-
-
-def _cond(points, idx, pad: int = 0):
-    """Condition number of the quadratic fit through the nodes idx (with fewer than six nodes,
-    of the columns they can determine)."""
-    p = points[idx]
-    c = p[:3].mean(axis=0)
-    h = np.sqrt(abs(_cross2(p[1] - p[0], p[2] - p[0])) + 1e-300)
-    V = _vander(p[None], c[None], np.array([h]))[0]
-    sv = np.linalg.svd(V, compute_uv=False)
-    return float(sv[0] / max(sv[-1], 1e-300))
 
 
 def build_model(points, tri, angle) -> Model:

@@ -60,14 +60,15 @@ class DistanceRaster:
         """Bilinear interpolation at the points (x, y)."""
         fx = (x - self.x0) / self.h - 0.5
         fy = (y - self.y0) / self.h - 0.5
-        # minimum/maximum instead of np.clip: same values, much less overhead on small arrays
-        j = np.minimum(np.maximum(np.floor(fx).astype(int), 0), self.nx - 2)
-        i = np.minimum(np.maximum(np.floor(fy).astype(int), 0), self.ny - 2)
+        # minimum/maximum instead of np.clip: same values, much less overhead on small arrays;
+        # truncation instead of floor: they differ only below 0, where both clamp to 0
+        j = np.minimum(np.maximum(fx.astype(int), 0), self.nx - 2)
+        i = np.minimum(np.maximum(fy.astype(int), 0), self.ny - 2)
         tx = np.minimum(np.maximum(fx - j, 0.0), 1.0)
         ty = np.minimum(np.maximum(fy - i, 0.0), 1.0)
-        d, k = self.d.reshape(-1), i * self.nx + j
-        return (d.take(k) * (1 - tx) + d.take(k + 1) * tx) * (1 - ty) + (
-            d.take(k + self.nx) * (1 - tx) + d.take(k + self.nx + 1) * tx
+        d, k, sx = self.d.reshape(-1), i * self.nx + j, 1 - tx
+        return (d.take(k) * sx + d.take(k + 1) * tx) * (1 - ty) + (
+            d.take(k + self.nx) * sx + d.take(k + self.nx + 1) * tx
         ) * ty
 
     def gradient(self, p):

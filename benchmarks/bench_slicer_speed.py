@@ -1,0 +1,116 @@
+"""Slicer speed: seconds per layer of `slicer.slice_field` (recipe defaults, 4 layers, 0.20 mm lines)
+on the S+, S-, A+, A- strips, the shipped gripper and an imported radial disk, with where the time
+goes: the director pattern evaluated by the streamline integration, the rest of the tracing
+(steering, outline tests, bookkeeping), stamping accepted paths into the distance raster, the
+outline distance raster, the farthest-point seed search, and everything else (cutting, method
+choice, simplification, ordering). Wall and CPU seconds (the process's own CPU time; wall time
+grows when other processes share the cores).
+
+    python benchmarks/bench_slicer_speed.py [CASE ...]
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from toolpath_fields import slice_settings, strip  # noqa: E402
+
+from fabkit.lce import slicer  # noqa: E402
+from fabkit.lce.slicer import placement, raster, seeding  # noqa: E402
+
+LAYERS = 4
+TARGET = {"S+": 1.0, "S-": 1.0, "A+": 1.0, "A-": 1.0, "gripper": 3.0}  # s per layer (issue 12)
+
+
+class Clock:
+    """Seconds spent inside the wrapped functions, by stage; the director only counts within the
+    tracing (elsewhere it is part of "other")."""
+
+    def __init__(self):
+        self.spent = {}
+        self.tracing = False
+
+    def wrap(self, stage, fn):
+        def timed(*args, **kw):
+            if stage == "director" and not self.tracing:
+                return fn(*args, **kw)
+            self.tracing |= stage == "trace"
+            t = time.perf_counter()
+            try:
+                return fn(*args, **kw)
+            finally:
+                self.spent[stage] = self.spent.get(stage, 0.0) + time.perf_counter() - t
+                self.tracing &= stage != "trace"
+
+        return timed
+
+
+WRAPPED = (  # (stage, module or class, attribute)
+    ("trace", placement, "trace"),
+    ("stamp", raster.DistanceRaster, "stamp"),
+    ("outline", placement, "outline_distance"),
+    ("seeds", seeding, "farthest_seeds"),
+)
+
+
+def timed_slice(fld):
+    """(wall s, CPU s, {stage: wall s}) of one slice_field call at the recipe defaults."""
+    clock = Clock()
+    saved = [getattr(owner, name) for _, owner, name in WRAPPED]
+    for (stage, owner, name), fn in zip(WRAPPED, saved):
+        setattr(owner, name, clock.wrap(stage, fn))
+    fld = dataclasses.replace(fld, angle=clock.wrap("director", fld.angle))
+    try:
+        t, c = time.perf_counter(), time.process_time()
+        slicer.slice_field(fld, slice_settings(0.2, LAYERS))
+        wall, cpu = time.perf_counter() - t, time.process_time() - c
+    finally:
+        for (_, owner, name), fn in zip(WRAPPED, saved):
+            setattr(owner, name, fn)
+    return wall, cpu, clock.spent
+
+
+def cases():
+    from bench_toolpath import gripper_field
+
+    from fabkit.lce import vector_slicer_io
+
+    out = [(c, lambda c=c: strip(c)) for c in ("S+", "S-", "A+", "A-")]
+    out.append(("gripper", gripper_field))
+    disk = ROOT / "tests" / "data" / "vector_slicer" / "radial"
+    out.append(("radial disk", lambda: vector_slicer_io.read_pattern(disk, 0.1)))
+    return out
+
+
+def main(selected=()):
+    import scipy.ndimage  # noqa: F401  (imports outside the timing)
+    import shapely  # noqa: F401
+
+    print(f"slice_field, recipe defaults, {LAYERS} layers at 0.20 mm: seconds per layer")
+    head = ("case", "wall", "cpu", "target", "director", "tracing", "stamp", "outline", "seeds", "other")
+    print(f"{head[0]:<12}" + "".join(f"{h:>9}" for h in head[1:]))
+    for name, make in cases():
+        if selected and name not in selected:
+            continue
+        fld = make()
+        wall, cpu, s = timed_slice(fld)
+        parts = [s.get("director", 0.0), s.get("trace", 0.0) - s.get("director", 0.0)]
+        parts += [s.get(k, 0.0) for k in ("stamp", "outline", "seeds")]
+        parts.append(wall - sum(parts))
+        target = f"{TARGET[name]:.1f}" if name in TARGET else "-"
+        row = [wall / LAYERS, cpu / LAYERS]
+        print(
+            f"{name:<12}{row[0]:9.2f}{row[1]:9.2f}{target:>9}" + "".join(f"{p / LAYERS:9.2f}" for p in parts),
+            flush=True,
+        )
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -2,9 +2,11 @@
 
 python benchmarks/bench_design.py
 Prints target -> mode -> deviation (mm and relative to the length; LCE: relative curvature error)
--> iterations -> seconds (the stage's own time), and for isometric designs the deviation of the fold
-line that `fabkit run design.yaml` makes on its own (shape stage, state mode curve: fold_line.csv
-rigidly fitted to target_line.csv).
+-> iterations -> seconds (the stage's own time), and in the last column the deviation of the fold line
+that `fabkit run design.yaml` makes on its own (shape stage: state mode curve for isometric designs, the
+equilibrium solver from its default start for equilibrium designs; fold_line.csv rigidly fitted to
+target_line.csv), or for LCE the shell's fold curvature when design.yaml is simulated.
+Points targets: the deviation is from the quintic spline through the points (target_line.csv).
 """
 
 from __future__ import annotations
@@ -85,11 +87,21 @@ def line_rows(folder: Path) -> list:
     return rows
 
 
-SPACE = ("helix R30 p50", "helix R20 p10", "helix R15 p60", "helix R40 p150", "curve k,tau varying")
+SPACE = (
+    "helix R30 p50",
+    "helix R20 p10",
+    "helix R15 p60",
+    "helix R40 p150",
+    "curve k,tau varying",
+    "planar spiral (clothoid-like)",
+    "points (CSV, spline)",
+)
 
 
 def equilibrium_rows(folder: Path) -> list:
-    """Twisted targets through the free-hinge equilibrium (fitted kappa_g_i(l), 3 mm pieces)."""
+    """Targets through the free-hinge equilibrium (3 mm pieces requested; twisted lines by the fitted
+    kappa_g_i(l), narrowed to the ruling width limit where needed), and the line design.yaml's own
+    equilibrium (shape stage, L-BFGS-B from its default start) makes."""
     rows = []
     for i, label in enumerate(SPACE):
         name = f"e{i}"
@@ -98,23 +110,27 @@ def equilibrium_rows(folder: Path) -> list:
             "  fold_angle_deg: 100\n  widths: [3, 3]\n  plot: false\nstages: [design]\n"
         )
         d = _run(folder, name, text)
-        ok = (
-            "rulings ok"
-            if d["pieces_admissible"]
-            else f"rulings clamped {max(d['rulings_clamped_fraction']):.1%}"
-        )
         rows.append(
             (
                 label,
-                f"equilibrium ({ok})",
+                f"equilibrium ({_pieces(d)})",
                 d["max_deviation"],
                 d["max_deviation_relative"],
                 d["iterations"],
                 d["seconds"],
-                "-",
+                forward_deviation(folder, name),
             )
         )
     return rows
+
+
+def _pieces(d: dict) -> str:
+    if "widths_requested" not in d:
+        return "locked state, exact"
+    w = "/".join(f"{v:.3g}" for v in d["widths"])
+    if not d["pieces_admissible"]:
+        return f"NOT admissible at {w} mm, rulings clamped {max(d['rulings_clamped_fraction']):.1%}"
+    return f"rulings ok at {w} mm" + (", narrowed" if d["widths"] != d["widths_requested"] else "")
 
 
 def lce_rows(folder: Path) -> list:
@@ -122,12 +138,7 @@ def lce_rows(folder: Path) -> list:
     for pattern in ("S+", "S-", "A+", "A-"):
         for kappa in (0.05, 0.2, 1.0):
             name = f"lce{'p' if pattern[1] == '+' else 'm'}{pattern[0]}{int(kappa * 100)}"
-            text = (
-                f"name: {name}\ndesign:\n  target: {{kappa: {kappa}}}\n"
-                f"  mode: lce\nfold:\n  lce: {{pattern: {pattern}, width: 5}}\n  length: 30\n"
-                "  thickness: 0.4\nmaterial: {preset: toluene}\nstages: [design]\n"
-            )
-            d = _run(folder, name, text)
+            d = _run(folder, name, _lce_text(name, pattern, kappa, ""))
             rows.append(
                 (
                     f"kappa {kappa} /mm, {pattern}",
@@ -142,12 +153,59 @@ def lce_rows(folder: Path) -> list:
     return rows
 
 
+def _lce_text(name: str, pattern: str, kappa: float, extra: str) -> str:
+    return (
+        f"name: {name}\ndesign:\n  target: {{kappa: {kappa}}}\n  mode: lce\n{extra}"
+        f"fold:\n  lce: {{pattern: {pattern}, width: 5}}\n  length: 30\n"
+        "  thickness: 0.4\nmaterial: {preset: toluene}\nprint: {layers: 4, line_width: 0.2}\n"
+        "stages: [design]\n"
+    )
+
+
+def pattern_rows(folder: Path) -> list:
+    """A target (kappa, fold angle) pair: the class whose exact-width fold angle is closest; the last
+    column is the shell's fold curvature (simulate stage of design.yaml) relative to the target."""
+    rows = []
+    for j, angle in enumerate((100, 108, -96, -90)):
+        name = f"pat{j}"
+        d = _run(folder, name, _lce_text(name, "S+", 0.2, f"  lce_fold_angle_deg: {angle}\n"))
+        rows.append(
+            (
+                f"kappa 0.2 /mm, fold angle {angle} deg",
+                f"lce -> {d['pattern']} (W = {d['width']:.6g} mm, angle error "
+                f"{np.degrees(d['fold_angle_error']):.3g} deg)",
+                "-",
+                d["kappa_relative_error"],
+                d["iterations"],
+                d["seconds"],
+                simulate_kappa(folder, name) if j == 0 else "-",
+            )
+        )
+    return rows
+
+
+def simulate_kappa(folder: Path, name: str) -> str:
+    """The shell's fold curvature when design.yaml is printed and simulated, beside the target."""
+    api.run(folder / "out" / name / "design.yaml", out=folder / "sim", only=["director", "simulate"])
+    s = json.loads((folder / "sim" / f"{name}_design" / "summary.json").read_text())["simulate"]
+    k, target = s["folds"][0]["kappa"], s["theory"]["kappa"]
+    return f"shell kappa {k:.4g} vs {target:.4g} /mm ({k / target - 1:+.1%})"
+
+
+PARTS = {"isometric": line_rows, "equilibrium": equilibrium_rows, "lce": lce_rows, "pattern": pattern_rows}
+
+
 def main() -> None:
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--only", default=",".join(PARTS), help=f"comma-separated parts of {', '.join(PARTS)}")
+    parts = ap.parse_args().only.split(",")
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         _points(folder)
-        rows = line_rows(folder) + equilibrium_rows(folder) + lce_rows(folder)
-    header = ["target", "mode", "max dev (mm)", "relative", "iterations", "seconds", "design.yaml relative"]
+        rows = [row for part in parts for row in PARTS[part](folder)]
+    header = ["target", "mode", "max dev (mm)", "relative", "iterations", "seconds", "design.yaml"]
     table("design: target -> mode -> deviation -> iterations -> seconds", header, rows)
 
 

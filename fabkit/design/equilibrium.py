@@ -31,6 +31,7 @@ from fabkit.parameters import ParameterError
 from fabkit.results import Outcome
 
 COLOURS = 5  # the gradient at node j depends on u at j-2 .. j+2
+ADMISSIBLE_WEIGHT = 0.003  # ruling-slant rows against position rows (relative to the length)
 
 
 @dataclass(kw_only=True)
@@ -149,7 +150,6 @@ class _Newton:
                 break
         H = self.hessian(E, u, g)
         return u, g, H, (u > umin * (1 + 1e-9)) | (g < 0)
-
 
 
 class _Problem(_Newton):
@@ -321,7 +321,7 @@ def fit(
     terms: int = 5,
     nodes: int = 61,
     max_iterations: int = 40,
-    admissible_weight: float = 0.003,
+    admissible_weight: float = ADMISSIBLE_WEIGHT,
     start=None,
 ) -> EquilibriumDesign:
     """The cosine-series pieces whose equilibrium line is closest to the target (see the module notes).

@@ -349,13 +349,7 @@ def _run_space_equilibrium(ctx: Run, settings: Settings, target, t0: float) -> S
     from fabkit.io.design_io import write_recipe_yaml
 
     requested = tuple(float(w) for w in settings.widths)
-    fit, fns, fc = _fit_and_check(ctx, settings, target, requested, None)
-    iterations, widths = fit.iterations, requested
-    if not _admissible(widths, fc.width_limit):
-        narrower = tuple(min(w, 0.95 * v) for w, v in zip(widths, fc.width_limit))
-        if min(narrower) > 0.05 * min(requested):  # a usable piece: fit again at the admissible widths
-            fit, fns, fc = _fit_and_check(ctx, settings, target, narrower, fit.coefficients)
-            iterations, widths = iterations + fit.iterations, narrower
+    fit, fns, fc, widths, iterations = _admissible_fit(ctx, settings, target, requested)
     _check_pieces(ctx, fns, widths, target.length, True)
     forms = list(fit.expressions)
     data, note = _forward_recipe(ctx, settings, target, forms, None, widths)
@@ -395,11 +389,36 @@ def _run_space_equilibrium(ctx: Run, settings: Settings, target, t0: float) -> S
     return StageResult(files, {"design": summary}, fit)
 
 
+def _admissible_fit(ctx: Run, settings: Settings, target, requested):
+    """The fit at the requested widths (rulings kept steep by the fit's penalty rows); if its pieces are
+    not admissible, also the fit without them when that admits wider pieces, then the pieces narrowed to
+    the width limit (not below the sheet thickness) and fitted again there. (fit, fns, check, widths,
+    iterations)."""
+    from fabkit.design.equilibrium import ADMISSIBLE_WEIGHT
+
+    weight = ADMISSIBLE_WEIGHT
+    fit, fns, fc = _fit_and_check(ctx, settings, target, requested, None, weight)
+    iterations = fit.iterations
+    if _admissible(requested, fc.width_limit):
+        return fit, fns, fc, requested, iterations
+    floor = settings.thickness
+    if min(fc.width_limit) < floor:
+        free = _fit_and_check(ctx, settings, target, requested, None, 0.0)
+        iterations += free[0].iterations
+        if min(free[2].width_limit) > min(fc.width_limit):
+            (fit, fns, fc), weight = free, 0.0
+    narrower = tuple(min(w, 0.95 * v) for w, v in zip(requested, fc.width_limit))
+    if min(narrower) < floor:
+        return fit, fns, fc, requested, iterations
+    refit = _fit_and_check(ctx, settings, target, narrower, fit.coefficients, weight)
+    return (*refit, narrower, iterations + refit[0].iterations)
+
+
 def _admissible(widths, limits) -> bool:
     return bool(all(w <= v for w, v in zip(widths, limits)))
 
 
-def _fit_and_check(ctx: Run, settings: Settings, target, widths, start):
+def _fit_and_check(ctx: Run, settings: Settings, target, widths, start, weight: float):
     """The fitted pieces at these widths, their kappa_g(l) as design.yaml writes them, and the check."""
     import numpy as np
 
@@ -408,7 +427,14 @@ def _fit_and_check(ctx: Run, settings: Settings, target, widths, start):
     keys = {"w1": "design.widths.0", "w2": "design.widths.1", "fold_angle": "design.fold_angle_deg"}
     with recipe_keys(keys):
         fit = eqd.fit(
-            target, widths, settings.fold_angle, "free", settings.thickness, _paper(ctx), start=start
+            target,
+            widths,
+            settings.fold_angle,
+            "free",
+            settings.thickness,
+            _paper(ctx),
+            start=start,
+            admissible_weight=weight,
         )
     fns = [_expression(f, f"design.flanks.{i}") for i, f in enumerate(fit.expressions)]
     fns = [lambda s, f=f: f(s, target.length) + 0.0 * np.asarray(s, float) for f in fns]

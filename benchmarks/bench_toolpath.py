@@ -290,7 +290,7 @@ def patterns_table(cases=None, alternate=False):
         fld = make()
         line, tp = stack_row(f"{name} auto", fld)
         picked = tp.settings.method
-        print(line.replace(f"{name} auto", f"{name} auto={picked}", 1), flush=True)
+        print(f"{name + ' auto=' + picked:<28}" + line[28:], flush=True)
         other = "evenly_spaced" if picked == "interface" else "interface"
         print(stack_row(f"{name} {other}", fld, method=other)[0], flush=True)
         if alternate:

@@ -116,7 +116,7 @@ def slice_field(fld, cfg: SliceSettings, progress=None) -> Toolpaths:
     distinct = [first]
     _tell(progress, cfg, distinct, t0)
     if cfg.layer_mode == "shift" and cfg.layers > 1:
-        raw, more = place(fld, cfg, initial_seeds=shift_seeds(first, cfg.line_width))
+        raw, more = place(fld, cfg, initial_seeds=shift_seeds(_beside_what(first, cfg), cfg.line_width))
         distinct.append([simplify(p, cfg.tolerance) for p in raw])
         rounds += more
         _tell(progress, cfg, distinct, t0)
@@ -189,7 +189,13 @@ def _staggered(fld, cfg, phase, first):
         raw, rounds = place(fld, moved)
         if not _same_lines(raw, first, cfg.tolerance):
             return raw, rounds
-    return place(fld, moved, initial_seeds=shift_seeds(first, cfg.line_width, phase))
+    return place(fld, moved, initial_seeds=shift_seeds(_beside_what(first, cfg), cfg.line_width, phase))
+
+
+def _beside_what(first, cfg):
+    """The paths a shifted layer is seeded beside: the front grows from one line (beside the longest
+    path), the interface method traces beside every path."""
+    return [max(first, key=path_length)] if cfg.method == "evenly_spaced" and first else first
 
 
 def _same_lines(raw, first, tolerance):

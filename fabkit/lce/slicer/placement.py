@@ -110,16 +110,16 @@ def place_streamlines(fld, cfg, initial_seeds=None):
 
 def place(fld, cfg, initial_seeds=None):
     """(paths of one layer, rounds): the method's first lines (or the streamlines through
-    `initial_seeds`), then farthest-point rounds until no free cell is left; nested closed loops
-    joined into spirals when `ramp` > 0."""
+    `initial_seeds`: method evenly_spaced grows its front from them), then farthest-point rounds
+    until no free cell is left; nested closed loops joined into spirals when `ramp` > 0."""
     canvas = Canvas(fld, cfg)
     rounds = 0
-    if initial_seeds is not None:
-        pending = seeding.batches(initial_seeds, cfg.stride)
-    elif cfg.method == "evenly_spaced":
-        # the Jobard-Lefer front first; the farthest-point rounds then fill what is left
-        rounds += seeding.front(canvas, cfg)
+    if cfg.method == "evenly_spaced":
+        # the Jobard-Lefer front first (from the given seeds, if any); farthest-point rounds fill the rest
+        rounds += seeding.front(canvas, cfg, initial_seeds)
         pending = []
+    elif initial_seeds is not None:
+        pending = seeding.batches(initial_seeds, cfg.stride)
     else:
         pending = seeding.interface_batches(fld, canvas.poly, cfg)
     rounds += _fill(canvas, cfg, pending)

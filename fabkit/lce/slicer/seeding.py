@@ -157,7 +157,7 @@ def shift_seeds(paths, d, frac=0.5):
 # ---------------------------------------------------------------------------------------------
 # method 'evenly_spaced'
 # ---------------------------------------------------------------------------------------------
-def front(canvas, cfg) -> int:
+def front(canvas, cfg, seeds=None) -> int:
     """Evenly spaced streamlines after Jobard & Lefer (1997): start from the edge lines (inset rings
     the director follows all round, `edge_rings`, and streamlines from `edge_seeds`) and the
     streamlines through `starts` points spread evenly along each interface, then, generation by
@@ -168,22 +168,31 @@ def front(canvas, cfg) -> int:
     accepted before it, pruned below `min_length`). Each new line starts exactly d beside its
     parent. (On a translation-invariant pattern such as the strips each generation repeats the
     last one shifted, so the line ends still line up in rows; benchmarks/bench_toolpath.py.)
+    With `seeds` given the first lines are the streamlines through them instead.
     Accepts the lines on the canvas; returns the number of generations grown."""
     d = cfg.line_width
     limit = cfg.test * d
-    paths = []
-    if cfg.edge > 0:  # rings the director follows all round, then streamlines from the other edges
-        paths = canvas.accept(edge_rings(canvas.fld, canvas.poly, d, cfg.edge, cfg.step))
-        paths += canvas.grow(edge_seeds(canvas.fld, canvas.poly, d, cfg.edge, cfg.phase), cfg.seed, limit)
-    starts = _front_starts(canvas, cfg.starts, bool(paths), cfg.phase * d)
-    if len(starts):
-        paths += canvas.grow(starts, cfg.seed, limit)
-    gen, generations = paths, 0
+    gen = canvas.grow(seeds, cfg.seed, limit) if seeds is not None else _front_first(canvas, cfg, limit)
+    generations = 0
     while gen:
         # a candidate's parent is exactly d away, so it must be allowed closer than d
         gen = canvas.grow(_beside(canvas.fld, gen, d, cfg.every), min(cfg.front_seed, 0.999), limit)
         generations += 1
     return generations
+
+
+def _front_first(canvas, cfg, limit):
+    """The front's first lines: the edge lines (inset rings the director follows all round, then
+    streamlines from the other edges) and the start lines."""
+    d = cfg.line_width
+    paths = []
+    if cfg.edge > 0:
+        paths = canvas.accept(edge_rings(canvas.fld, canvas.poly, d, cfg.edge, cfg.step))
+        paths += canvas.grow(edge_seeds(canvas.fld, canvas.poly, d, cfg.edge, cfg.phase), cfg.seed, limit)
+    starts = _front_starts(canvas, cfg.starts, bool(paths), cfg.phase * d)
+    if len(starts):
+        paths += canvas.grow(starts, cfg.seed, limit)
+    return paths
 
 
 def _front_starts(canvas, starts, have_edge_lines, shift=0.0):

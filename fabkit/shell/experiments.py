@@ -42,7 +42,7 @@ class Ramp:
     direction: tuple = ()
     tol: float = 1e-6
     max_newton: int = 200
-    bisections: int = 3  # halvings of a step whose solve fails
+    bisections: int = 2  # halvings of a step whose solve fails
 
 
 @dataclass(kw_only=True)

@@ -251,8 +251,10 @@ def run(ctx: Run, settings: Settings) -> StageResult:
     }
     if pred.contact is not None:
         summary["contact"] = _contact_summary(pred)
-    if st.ramp.move != "none":
+    if st.ramp.move != "none" and res.success:
         files += _load_ramp(ctx, st, pred, summary, (lp, lt, mu))
+    elif st.ramp.move != "none":  # a ramp from a state out of equilibrium would measure nothing
+        summary["load_curve"] = {"skipped": "the actuated shape did not converge: no load ramp"}
     theory = _theory(field, pred.thickness, mu)
     if theory is not None:
         summary["theory"] = theory

@@ -117,7 +117,8 @@ class _Newton:
         umin = 1e-7 * float(np.mean(E.b))
         u = np.maximum(u0, umin)
         e, g = self.call(E, u)[:2]
-        scale = float(np.max(np.abs(g))) + 1e-300
+        # the gradient's natural size, h D w kappa per node: a warm start is not asked to gain 11 digits
+        scale = E.h * E.D * float(np.mean(E.we[0] + E.we[1])) * float(np.mean(E.b))
         for _ in range(maxiter):
             H = self.hessian(E, u, g)
             free = (u > umin * (1 + 1e-9)) | (g < 0)
@@ -146,7 +147,7 @@ class _Newton:
             u, e, g = un, en, gn
             self.steps += 1
             free = (u > umin * (1 + 1e-9)) | (g < 0)
-            if done or np.max(np.abs(g[free]), initial=0.0) <= 1e-11 * scale:
+            if done or np.max(np.abs(g[free]), initial=0.0) <= 1e-10 * scale:
                 break
         H = self.hessian(E, u, g)
         return u, g, H, (u > umin * (1 + 1e-9)) | (g < 0)

@@ -263,9 +263,8 @@ def resting(quick):
         EI = 3 * mu * W * t**3 / 12
         e = heavy_elastica_tip(q / EI, L - 1.0)
         lin = q * (L - 1.0) ** 4 / (8 * EI)
-        print(
-            f"{mu:7g} {h:5g} {len(p.mesh.triangles):5d} {drop:9.4f} {e:9.4f} {lin:8.4f} {drop / e - 1:+7.1%}"
-        )
+        row = (f"{mu:g}", f"{h:g}", str(len(p.mesh.triangles)), f"{drop:.4f}", f"{e:.4f}", f"{lin:.4f}")
+        print(" ".join(f"{x:>9s}" for x in row) + f" {drop / e - 1:+9.1%}")
 
 
 def holding(quick):

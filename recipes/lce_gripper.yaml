@@ -13,4 +13,16 @@ material: {preset: thermal}
 print: {layers: 4, line_width: 0.2}
 director: {grid: 0.1}
 stages: [director, toolpath, gcode, simulate]
-simulate: {mesh_size: 0.8}   # ~5k triangles
+# simulate: self-contact (the arms must not pass through each other) and the holding test: the gripper,
+# held at its centre, actuates over a 15 mm ball of cork-like density 0.24 g/cm^3 under its centre
+# square; the ball is then pulled away from the centre until it escapes. simulate.held_weight reports
+# the largest weight held (frictionless contact: the grip holds only by geometry) and its ratio to the
+# gripper's own weight (the paper's gripper weighs 0.48 g and lifts ~40x that).
+# Mesh 1.6 mm (~1.6k triangles): with self-contact and the ball, 1.2 and 0.8 mm did not converge in 200
+# Newton iterations.
+simulate:
+  mesh_size: 1.6
+  self_contact: true
+  obstacles: {sphere: [0, 0, -7.75, 7.5]}
+  loads: {pin: [0, 0, 1.5]}
+  ramp: {move: sphere, hold: [0, 0, 1.5], distance: 10.0, steps: 5, object_density: 0.24}

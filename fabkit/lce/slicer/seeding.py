@@ -172,7 +172,12 @@ def front(canvas, cfg, seeds=None) -> int:
     Accepts the lines on the canvas; returns the number of generations grown."""
     d = cfg.line_width
     limit = cfg.test * d
-    gen = canvas.grow(seeds, cfg.seed, limit) if seeds is not None else _front_first(canvas, cfg, limit)
+    if seeds is None:
+        gen = _front_first(canvas, cfg, limit)
+    else:  # the rings along the outline stay (they are the lines there); the rest grows from the seeds
+        rings = edge_rings(canvas.fld, canvas.poly, d, cfg.edge, cfg.step) if cfg.edge > 0 else []
+        gen = canvas.accept(rings)
+        gen += canvas.grow(seeds, cfg.seed, limit)
     generations = 0
     while gen:
         # a candidate's parent is exactly d away, so it must be allowed closer than d

@@ -174,12 +174,20 @@ class Contact:
         P = X[self.tri]
         cen = P.mean(axis=1)
         rad = np.max(np.linalg.norm(P - cen[:, None], axis=2), axis=1)
-        near = cKDTree(X).sparse_distance_matrix(
-            cKDTree(cen), self.dc + float(rad.max()), output_type="ndarray"
-        )
-        v, t = near["i"].astype(np.int64), near["j"].astype(np.int64)
-        keep = near["v"] < self.dc + rad[t]
-        v, t = v[keep], t[keep]
+        nodes = cKDTree(X)
+        # the few large (or, at a trial point, distorted) triangles searched apart: their radius
+        # would otherwise widen the search around every centroid
+        large = rad > 1.5 * np.median(rad)
+        found = []
+        for group in (np.flatnonzero(~large), np.flatnonzero(large)):
+            if len(group):
+                near = nodes.sparse_distance_matrix(
+                    cKDTree(cen[group]), self.dc + float(rad[group].max()), output_type="ndarray"
+                )
+                v, t = near["i"].astype(np.int64), group[near["j"]]
+                keep = near["v"] < self.dc + rad[t]
+                found.append((v[keep], t[keep]))
+        v, t = np.concatenate([f[0] for f in found]), np.concatenate([f[1] for f in found])
         key = v * len(self.tri) + t
         if self._excluded is None:
             self._excluded = self._neighbours()

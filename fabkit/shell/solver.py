@@ -2,14 +2,19 @@
 
 Per load step s the target stretches are 1 + s (lambda - 1). Each Newton iteration assembles the
 element Hessians into a scipy.sparse CSR matrix with a pattern computed once (np.bincount onto the
-fixed nonzeros) and solves it with a sparse direct LU (SuperLU, symmetric ordering, diagonal pivots).
+fixed nonzeros; the elements give halves Y of Y + Y^T, so the matrix is exactly symmetric) and
+factorises it by a sparse LDL^T (QDLDL, AMD ordering), whose ordering and symbolic analysis are
+kept while the pattern stays (as it does without contact). Why not SuperLU: the symmetric factorisation
+is ~1.5x faster on these matrices, and the inertia is read off D directly.
 Far from equilibrium -- in particular near flat, where the compressed sheet sits at a saddle -- the
 Hessian is regularised to its convex part (compressive geometric stiffness dropped, Gauss-Newton
 bend: positive semi-definite, so every step descends). Below `switch` the exact Hessian is used,
-shifted by sigma * I until the LU pivots show it positive definite (Sylvester's law of inertia on
+shifted by sigma * I until the pivots show it positive definite (Sylvester's law of inertia on
 L D L^T), which gives quadratic convergence at the end. Backtracking (Armijo) line search on the
-energy; each trial point is corrected by up to `corrections` chord steps with the same LU, which pull
-back the stiff stretch modes a long step along a curved soft valley (rolling of the fold) excites.
+energy; each trial point is corrected by up to `corrections` chord steps with the same factors, which
+pull back the stiff stretch modes a long step along a curved soft valley (rolling of the fold) excites.
+Where the time goes (gripper, 5 252 triangles, 63 iterations): the LDL^T ~40 %, element Hessians ~25 %,
+energy and gradient evaluations of the line search ~20 %, mesh ~8 %.
 The start is flat plus a deterministic out-of-plane perturbation (a dome, and a crease along the
 interfaces) whose sign -- up or down -- is the caller's choice; the solve is exactly mirror
 symmetric in it. No dynamics.
@@ -189,14 +194,14 @@ class _Newton:
 
     def _exact(self, tg, X, gv):
         """Step from the exact Hessian, shifted until positive definite (at most two shifts, then give
-        up: factorisations cost); (None, None, scale) when it stays indefinite."""
+        up: factorisations cost); (None, None, scale) when it stays indefinite. The raised shift is
+        kept for the next iterate, whose Hessian is most likely as indefinite."""
         H, scale = self.hessian(tg, X, True, 1e-10)
         for _ in range(2):
             lu = self.ldl.factor(H, self.sigma * scale)
             if lu is not None:
                 return -lu.solve(gv), lu, scale
             self.sigma = min(max(100.0 * self.sigma, 1e-6), self.sigma_max)
-        self.sigma = 1e-6
         return None, None, scale
 
     def _convex(self, tg, X, gv):

@@ -64,7 +64,7 @@ class Settings:
         0.55, gt=0, hi=1.0, doc="evenly_spaced: a front line stops within test x line width of another"
     )
     starts: int = setting(
-        16, lo=0, hi=256, doc="evenly_spaced: start lines per interface (0: edge lines only)"
+        2, lo=0, hi=256, doc="evenly_spaced: start lines per interface (0: edge lines only)"
     )
     front_seed: float = setting(
         0.95,

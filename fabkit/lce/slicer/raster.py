@@ -131,12 +131,14 @@ class DistanceRaster:
         return min(ci.min(), cj.min()) >= r and ci.max() < self.ny - r and cj.max() < self.nx - r
 
     def _stamp_inside(self, q, ci, cj):
-        """The stamp of points whose whole disc of offsets lies on the raster: centres from tables,
-        and no cutoff mask (a distance beyond the cutoff never lowers a cell: all start at it)."""
-        dx = self.xs[cj[:, None] + self.oj] - q[:, 0:1]
-        dist = np.hypot(dx, self.ys[ci[:, None] + self.oi] - q[:, 1:2])
+        """The stamp of points whose whole disc of offsets lies on the raster: centre offsets per row
+        and column of the disc's box from the centre tables, spread over the disc; no cutoff mask
+        (a distance beyond the cutoff never lowers a cell: all start at it)."""
+        box = np.arange(-self.reach, self.reach + 1)
+        dx = (self.xs[cj[:, None] + box] - q[:, 0:1]).take(self.oj + self.reach, axis=1)
+        dy = (self.ys[ci[:, None] + box] - q[:, 1:2]).take(self.oi + self.reach, axis=1)
         flat = (ci * self.nx + cj)[:, None] + self.oflat
-        np.minimum.at(self.d.reshape(-1), flat.ravel(), dist.ravel())
+        np.minimum.at(self.d.reshape(-1), flat.ravel(), np.hypot(dx, dy).ravel())
 
 
 _OUTLINES: dict = {}  # the last few outline rasters: every layer of a slice shares its outline

@@ -209,7 +209,7 @@ def stack_row(name, fld, layers=4, **kw):
     obj = np.mean([vs_objective(c, o, fld, lay) for c, o, lay in zip(cov, ovl, tp.layers)])
     travel = path_quality.travel_length(tp.layers[:1])
     line = (
-        f"{name:<28} {sec:7.2f} {100 * np.mean(cov):7.2f} {100 * np.mean(ovl):7.2f} {me:6.2f} "
+        f"{name:<32} {sec:7.2f} {100 * np.mean(cov):7.2f} {100 * np.mean(ovl):7.2f} {me:6.2f} "
         f"{100 * o10:6.2f} {len(tp.layers[0]):5d} {travel:7.1f} {obj:8.5f} {100 * empty_all:7.2f} "
         f"{100 * over_all:7.2f}"
     )
@@ -217,7 +217,7 @@ def stack_row(name, fld, layers=4, **kw):
 
 
 STACK_HEAD = (
-    f"{'case':<28} {'s/layer':>7} {'cover%':>7} {'ovl%':>7} {'err':>6} {'>10%':>6} {'paths':>5} "
+    f"{'case':<32} {'s/layer':>7} {'cover%':>7} {'ovl%':>7} {'err':>6} {'>10%':>6} {'paths':>5} "
     f"{'travel':>7} {'VS obj':>8} {'empty4%':>7} {'ovl4%':>7}"
 )
 
@@ -241,7 +241,7 @@ def vs_anchor_row(name):
         q = 1 - math.cos(math.radians(err))
         obj, mark = max(paths**0.2, 1) * (5 * (1 - cov / 100) ** 2 + (ovl / 100) ** 2 + 40 * q * q) / 46, "~"
     return (
-        f"{'  Vector Slicer':<28} {'':>7} {cov:7.2f} {ovl:7.2f} {err:6.2f} {'':>6} {paths:5d} {'':>7} "
+        f"{'  Vector Slicer':<32} {'':>7} {cov:7.2f} {ovl:7.2f} {err:6.2f} {'':>6} {paths:5d} {'':>7} "
         f"{mark + format(obj, '.5f'):>8}"
     )
 
@@ -290,7 +290,7 @@ def patterns_table(cases=None, alternate=False):
         fld = make()
         line, tp = stack_row(f"{name} auto", fld)
         picked = tp.settings.method
-        print(f"{name + ' auto=' + picked:<28}" + line[28:], flush=True)
+        print(f"{name + ' auto=' + picked:<32}" + line[32:], flush=True)
         other = "evenly_spaced" if picked == "interface" else "interface"
         print(stack_row(f"{name} {other}", fld, method=other)[0], flush=True)
         if alternate:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from shell_patterns import gripper, intersecting_pairs, strip
 
-from fabkit.shell.contact import distance_derivatives
+from fabkit.shell.contact import closest_weights, distance_derivatives
 from fabkit.shell.predict import Actions, predict
 
 
@@ -32,6 +32,30 @@ def test_point_triangle_distance_derivatives_match_finite_differences():
     x0, x1, x2 = y[:, 3:6], y[:, 6:9], y[:, 9:12]
     q = x0[:, None] + u[None, :, None] * (x1 - x0)[:, None] + v[None, :, None] * (x2 - x0)[:, None]
     assert np.all(f <= np.min(np.sum((q - y[:, None, :3]) ** 2, axis=2), axis=1) + 1e-12)
+
+
+def test_closest_points_of_degenerate_and_distant_triangles_are_on_their_edges():
+    """Collinear, collapsed and needle triangles, and points far away: no overflow, and the distance is
+    the brute-force distance to the triangle's three edges (dense samples)."""
+    a, b = np.array([0.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0])
+    tris = [
+        (a, b, 0.5 * (a + b)),  # collinear
+        (a, a, a),  # a point
+        (a, b, b),  # a segment
+        (a, b, np.array([0.5, 1e-170, 0.0])),  # a needle of no representable area
+    ]
+    pts = np.array([[0.3, 0.4, 0.1], [2.0, -1.0, 0.0], [1e150, 1e150, -1e150], [0.5, 0.0, 0.0]])
+    P = np.repeat(pts, len(tris), axis=0)
+    T = np.array([t for _ in pts for t in tris])
+    with np.errstate(all="raise"):
+        w, _ = closest_weights(P, T[:, 0], T[:, 1], T[:, 2])
+    assert np.all(np.isfinite(w)) and np.allclose(w.sum(axis=1), 1.0) and np.all(w >= 0)
+    d = np.linalg.norm(P - np.einsum("ni,nij->nj", w, T), axis=1)
+    s = np.linspace(0, 1, 2001)[:, None]
+    for k in range(len(P)):
+        edges = [T[k, i] + s * (T[k, j] - T[k, i]) for i, j in ((0, 1), (1, 2), (2, 0))]
+        brute = min(np.linalg.norm(e - P[k], axis=1).min() for e in edges)
+        assert d[k] == pytest.approx(brute, rel=1e-6, abs=1e-3)
 
 
 def test_intersection_check_sees_crossing_triangles():

@@ -39,6 +39,17 @@ def test_tension_of_a_flat_strip_matches_young_modulus_3_mu():
     assert np.allclose(c.direction, [1, 0, 0], atol=1e-2)  # the chord of the actuated strip
 
 
+def test_a_ramp_level_with_no_equilibrium_is_reported_without_a_force():
+    p = _flat_strip()
+    hold, grip = _clamps()
+    c = run_ramp(p, *LAM, 1.0, Ramp("grip", 5.0, steps=1, hold=hold, grip=grip, max_newton=1, bisections=0))
+    assert not c.success and "no equilibrium" in c.message
+    assert list(c.converged) == [True, False] and np.isnan(c.force[-1]) and np.isfinite(c.force[0])
+    assert np.array_equal(c.X, p.result.X)  # the last equilibrium, not the failed iterate
+    s = summary(c)
+    assert s["peak_displacement"] == 0.0 and s["final_force"] == c.force[0] and not s["success"]
+
+
 def test_force_ramp_moves_the_grip_as_the_displacement_ramp_needs():
     p = _flat_strip()
     hold, grip = _clamps()
@@ -185,6 +196,7 @@ def test_held_weight_figures():
     mesh = SimpleNamespace(points=np.array([[0, 0], [10, 0], [0, 10.0]]), triangles=np.array([[0, 1, 2]]))
     ctx = SimpleNamespace(recipe=SimpleNamespace(fold=SimpleNamespace(thickness=0.4)))
     curve = SimpleNamespace(force=np.array([0.0, 0.02, 0.0]), peak=1, contacts=np.array([5, 3, 0]))
+    curve.success = True
     st = Settings(
         obstacles=Obstacles(sphere=(0, 0, -8, 7.5)),
         ramp=RampSettings(move="sphere", hold=(0, 0, 1), sheet_density=1.2, object_density=0.24),

@@ -27,11 +27,16 @@ import numpy as np
 
 from fabkit.parameters import ParameterError
 
-
 # ----------------------------------------------------------------------------- closest points
+DEGENERATE = 1e-10  # sin^2 of the smallest angle below which a triangle counts as a segment
+
+
 def _edge_param(p, a, b):
     ab = b - a
-    s = np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    ll = np.einsum("ij,ij->i", ab, ab)
+    num = np.einsum("ij,ij->i", p - a, ab)
+    # a zero-length edge is its end point (s = 0): no division by a vanishing length
+    s = np.divide(num, ll, out=np.zeros_like(num), where=ll > 0)
     return np.clip(s, 0.0, 1.0)
 
 
@@ -42,9 +47,13 @@ def closest_weights(p, x0, x1, x2):
     e1, e2, r = x1 - x0, x2 - x0, p - x0
     g11, g12, g22 = (np.einsum("ij,ij->i", a, b) for a, b in ((e1, e1), (e1, e2), (e2, e2)))
     r1, r2 = np.einsum("ij,ij->i", r, e1), np.einsum("ij,ij->i", r, e2)
-    det = np.maximum(g11 * g22 - g12**2, 1e-300)
-    u = (g22 * r1 - g12 * r2) / det
-    v = (g11 * r2 - g12 * r1) / det
+    det = g11 * g22 - g12**2
+    # a degenerate (collinear or collapsed) triangle has no interior: its closest point is on an edge.
+    # The test is relative, so the face solve below divides only by a well-sized determinant.
+    flat = ~(det > DEGENERATE * g11 * g22)
+    det = np.where(flat, 1.0, det)
+    u = np.where(flat, -1.0, (g22 * r1 - g12 * r2) / det)
+    v = np.where(flat, -1.0, (g11 * r2 - g12 * r1) / det)
     inside = (u > 0) & (v > 0) & (u + v < 1)
     w = np.stack([1 - u - v, u, v], axis=1)
     c = np.zeros((n, 2, 3))
@@ -104,7 +113,9 @@ def _penalty(f, dc, k):
     gap = np.maximum(dc - d, 0.0)
     e = 0.5 * k * gap**2
     d1 = -k * gap / (2 * d)
-    d2 = k * dc / (4 * d**3) * (gap > 0)
+    # the curvature in f grows as d^-3 at a vertex sunk onto the triangle: bounded below 1 % of dc
+    # (energy and gradient stay exact; only so deep a penetration sees a softer Hessian)
+    d2 = k * dc / (4 * np.maximum(d, 1e-2 * dc) ** 3) * (gap > 0)
     return e, d1, d2
 
 

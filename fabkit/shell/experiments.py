@@ -49,7 +49,8 @@ class Ramp:
 class LoadCurve(Outcome):
     """Per ramp state (the actuated start first): the travel along the direction (mm; for a force ramp,
     the grip's mean displacement), the force along it (N), whether that state converged and the number
-    of contacts. X: the last state; direction: the unit ramp direction."""
+    of contacts. A level with no equilibrium ends the ramp as a last row with force nan. X: the last
+    equilibrium; direction: the unit ramp direction; states: positions of every equilibrium (if kept)."""
 
     move: str
     displacement: np.ndarray
@@ -62,8 +63,8 @@ class LoadCurve(Outcome):
 
     @property
     def peak(self) -> int:
-        """Index of the largest force."""
-        return int(np.argmax(self.force))
+        """Index of the largest force among the equilibria."""
+        return int(np.argmax(np.where(self.converged, self.force, -np.inf)))
 
     def stiffness(self) -> float:
         """Initial slope dF/du (N/mm), from the first ramp step."""
@@ -214,20 +215,26 @@ def run_ramp(
     states = [X.copy()] if keep else []
     ok = True
     for lo, hi in zip(levels[:-1], levels[1:]):
-        X, ok = _advance(pred, lam, mu, setup, ramp, X, lo, hi, 0)
+        Xn, ok = _advance(pred, lam, mu, setup, ramp, X, lo, hi, 0)
+        if not ok:
+            # no equilibrium: the level is recorded with no force (an unconverged iterate's reaction
+            # means nothing) and the ramp ends at the last equilibrium
+            rows.append((_travel(setup, ramp, Xn, hi), np.nan, False, _contacts(setup, Xn)))
+            break
+        X = Xn
         rows.append((_travel(setup, ramp, X, hi), _reaction(pred, setup, X), ok, _contacts(setup, X)))
         if progress is not None:
             progress(f"state {len(rows) - 1} of {ramp.steps}: level {hi:.4g}, force {rows[-1][1]:.4g} N")
         if keep:
             states.append(X.copy())
-        if not ok or _escaped(setup, rows):
+        if _escaped(setup, rows):
             break
     u, f, conv, nc = (np.array(c) for c in zip(*rows))
     if ramp.move == "force":
-        f = levels[: len(u)].astype(float)
+        f = np.where(conv, levels[: len(u)], np.nan)
     return LoadCurve(
         success=bool(ok),
-        message="converged" if ok else f"no equilibrium past level {u[-1]:.4g}",
+        message="converged" if ok else f"no equilibrium at ramp level {levels[len(u) - 1]:.4g}",
         iterations=len(u) - 1,
         seconds=time.perf_counter() - t0,
         move=ramp.move,
@@ -260,16 +267,18 @@ def _escaped(setup: _Setup, rows) -> bool:
 def summary(curve: LoadCurve) -> dict:
     """The figures of a load curve: peak force and where, initial stiffness, the end."""
     i = curve.peak
-    drop = float(curve.force[-1]) < 0.9 * float(curve.force[i]) and i < len(curve.force) - 1
+    last = int(np.flatnonzero(curve.converged)[-1])
+    drop = float(curve.force[last]) < 0.9 * float(curve.force[i]) and i < last
     return {
         "move": curve.move,
         "states": int(len(curve.force)),
         "success": bool(curve.success),
+        "message": curve.message,
         "peak_force": float(curve.force[i]),
         "peak_displacement": float(curve.displacement[i]),
         "stiffness": curve.stiffness(),
-        "final_force": float(curve.force[-1]),
-        "final_displacement": float(curve.displacement[-1]),
+        "final_force": float(curve.force[last]),
+        "final_displacement": float(curve.displacement[last]),
         "force_drops_after_peak": bool(drop),
         "seconds": round(curve.seconds, 3),
     }
@@ -334,7 +343,7 @@ def tensile_figures(curve: LoadCurve, line: np.ndarray, bound: float, buckle: fl
     isometry can unbend no further: travel and force there, and the stiffness from there to the end);
     the force at the end; the buckling load: the force at the first state whose fold line leaves its
     plane by more than `buckle` of its length (rms) beyond where it started, None if it never does."""
-    u, f = curve.displacement, curve.force
+    u, f = curve.displacement[curve.converged], curve.force[curve.converged]  # the states of `line`
     kb = line[:, 3] / bound
     lock_u = _crossing(kb, u, 1.0) if kb[0] > 1.0 else 0.0
     lock_f = _crossing(kb, f, 1.0) if kb[0] > 1.0 else 0.0

@@ -350,7 +350,7 @@ def _held_weight(ctx: Run, st: Settings, pred, curve) -> dict:
         "held_grams": held_g,
         "sheet_grams": sheet_g,
         "ratio": held_g / sheet_g,
-        "escaped": bool(curve.contacts[-1] == 0),
+        "escaped": bool(curve.success and curve.contacts[-1] == 0),
         "model": "frictionless contact: the sphere is held only by the closed geometry and the sheet's "
         "elasticity (caging); friction would add to it",
     }

@@ -267,28 +267,69 @@ def resting(quick):
         print(" ".join(f"{x:>9s}" for x in row) + f" {drop / e - 1:+9.1%}")
 
 
+def arm_curls(p, centre_r: float = 1.5):
+    """Per arm of the actuated 4-arm gripper (+x, -x, +y, -y): the radius of the circle best fitting its
+    centre line from 10 mm out to the tip, and the height of that circle's centre above the centre
+    square (mm, along z: < 0 the arm curls down, towards a ball under the centre)."""
+    P, X = p.mesh.points, p.result.X
+    c = X[np.hypot(*P.T) < centre_r].mean(axis=0)
+    rows = []
+    for ax, sgn in ((0, 1), (0, -1), (1, 1), (1, -1)):
+        on = (np.abs(P[:, 1 - ax]) < 1.0) & (sgn * P[:, ax] >= 10.0)
+        centre, R, _, _ = measure.fit_circle(X[on])
+        rows.append((f"{'+-'[sgn < 0]}{'xy'[ax]}", R, float(centre[2] - c[2])))
+    return rows
+
+
 def holding(quick):
     print(
-        "\n## Holding test (gripper, thermal, t = 0.4, self-contact, centre held within 1.5 mm; a ball under"
-        " the centre square during actuation, then pulled away until it escapes; frictionless)"
+        "\n## Holding test (gripper, thermal, t = 0.4, self-contact, 1.6 mm mesh, centre held within 1.5 mm)"
     )
     from fabkit.shell.contact import node_areas
-    from fabkit.shell.experiments import Ramp, run_ramp
+    from fabkit.shell.experiments import Ramp, run_ramp, wrap_angle
     from fabkit.shell.predict import Actions
 
-    head = ("ball R mm", "tris", "converged", "start N", "peak N", "held g", "x own wt", "states", "s")
-    print(" ".join(f"{x:>9s}" for x in head))
     h = 1.6
-    for R in (7.5,) if quick else (4.5, 6.0, 7.5):
+    p, s, cpu = cpu_timed(
+        predict,
+        gripper(*THERMAL),
+        *THERMAL,
+        0.4,
+        1.0,
+        mesh_size=h,
+        actions=Actions(self_contact=True, pin=(0, 0, 1.5)),
+    )
+    print(f"free actuation (no ball): converged {p.result.success}, {s:.1f} s wall, {cpu:.1f} s CPU")
+    print(f"{'arm':>5s} {'curl R mm':>10s} {'curl centre z mm':>17s}")
+    for name, R, z in arm_curls(p):
+        print(f"{name:>5s} {R:10.2f} {z:17.2f}")
+    print(
+        "\nball under the centre square during actuation, then pulled away from the centre until it escapes"
+        " (frictionless); wrap: how far round the ball from its top the sheet reaches (within t of it);"
+        " a frictionless grip needs wrap > 90 deg"
+    )
+    head = ("ball R mm", "tris", "converged", "wrap deg", "start N", "peak N", "held g", "x own wt", "states")
+    print(" ".join(f"{x:>9s}" for x in head) + f" {'s':>7s}  ramp")
+    for R in (7.5,) if quick else (3.5, 4.5, 6.0, 7.5):
         t0 = time.perf_counter()
         a = Actions(self_contact=True, sphere=(0.0, 0.0, -(R + 0.25), R), pin=(0.0, 0.0, 1.5))
         p = predict(gripper(*THERMAL), *THERMAL, 0.4, 1.0, mesh_size=h, actions=a)
+        ball = p.external.contact.obstacles[0]
+        start = type(ball)(ball.centre.copy(), ball.radius)
         c = run_ramp(p, *THERMAL, 1.0, Ramp("sphere", 2 * R, 8, hold=(0.0, 0.0, 1.5)), p.external)
+        wrap = wrap_angle(p.result.X, start, c.direction, 0.4)
         own = 1.2 * float(node_areas(p.mesh.points, p.mesh.triangles).sum()) * 0.4 * 1e-3  # g
-        held = max(float(c.force.max()), 0.0) / 9.81 * 1e3
-        row = (f"{R:g}", str(len(p.mesh.triangles)), str(p.result.success), f"{c.force[0]:.4f}")
-        row += (f"{c.force.max():.4f}", f"{held:.3f}", f"{held / own:.2f}", str(len(c.force)))
-        print(" ".join(f"{x:>9s}" for x in row) + f" {time.perf_counter() - t0:9.1f}")
+        peak = float(c.force[c.peak])
+        held = max(peak, 0.0) / 9.81 * 1e3
+        row = (
+            f"{R:g}",
+            str(len(p.mesh.triangles)),
+            str(p.result.success),
+            f"{wrap:.0f}",
+            f"{c.force[0]:.4f}",
+        )
+        row += (f"{peak:.4f}", f"{held:.3f}", f"{held / own:.2f}", str(len(c.force)))
+        print(" ".join(f"{x:>9s}" for x in row) + f" {time.perf_counter() - t0:7.1f}  {c.message}")
     print("(start N < 0: the sheet pushes the ball away; the paper's gripper, 0.48 g, lifts ~40x its weight)")
 
 

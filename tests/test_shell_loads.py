@@ -206,3 +206,15 @@ def test_held_weight_figures():
     assert h["sheet_grams"] == pytest.approx(1.2 * 50 * 0.4 * 1e-3)
     assert h["ratio"] == pytest.approx(h["held_grams"] / h["sheet_grams"]) and h["escaped"]
     assert h["object_grams"] == pytest.approx(0.24 * 4 / 3 * np.pi * 7.5**3 * 1e-3) and h["object_held"]
+
+
+def test_wrap_angle_is_how_far_round_the_sphere_the_sheet_reaches():
+    from fabkit.shell.contact import Sphere
+    from fabkit.shell.experiments import wrap_angle
+
+    ball = Sphere(np.array([0.0, 0.0, -2.0]), 2.0)
+    th = np.radians([0.0, 40.0, 100.0])  # from the top pole; the pull is downwards (0, 0, -1)
+    X = ball.centre + 2.1 * np.column_stack([np.sin(th), 0 * th, np.cos(th)])
+    assert wrap_angle(X, ball, (0, 0, -1), 0.2) == pytest.approx(100.0)
+    assert wrap_angle(X[:2], ball, (0, 0, -1), 0.2) == pytest.approx(40.0)
+    assert np.isnan(wrap_angle(X + 5.0, ball, (0, 0, -1), 0.2))

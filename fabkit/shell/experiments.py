@@ -264,6 +264,21 @@ def _escaped(setup: _Setup, rows) -> bool:
     return rows[-1][3] == 0 and peak > 0 and abs(rows[-1][1]) <= 1e-9 * max(peak, 1e-300)
 
 
+def wrap_angle(X, sphere, direction, reach: float) -> float:
+    """How far round a sphere the sheet reaches, as seen from the pull: the largest angle (deg) between
+    -direction and (x - centre) over the nodes within `reach` of the sphere's surface. Frictionless
+    contact pushes along the surface normal, so the sheet can hold the sphere against a pull along
+    `direction` only with contacts past 90 deg (beyond the equator facing the pull); nan if no node is
+    that near."""
+    r = X - np.asarray(sphere.centre, float)
+    d = np.linalg.norm(r, axis=1)
+    near = d <= sphere.radius + reach
+    if not np.any(near):
+        return float("nan")
+    cos = -(r[near] @ np.asarray(direction, float)) / np.maximum(d[near], 1e-300)
+    return float(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))).max())
+
+
 def summary(curve: LoadCurve) -> dict:
     """The figures of a load curve: peak force and where, initial stiffness, the end."""
     i = curve.peak

@@ -314,6 +314,7 @@ def _load_ramp(ctx: Run, st: Settings, pred, summary: dict, material) -> list[st
         tol=st.tol,
         max_newton=st.max_newton,
     )
+    start = _moved_sphere(pred) if rp.move == "sphere" else None
     with recipe_keys(SHELL_KEYS):
         curve = ex.run_ramp(pred, *material, ramp, pred.external, progress=prefixed(ctx.progress, "ramp"))
     out = ctx.out
@@ -327,6 +328,8 @@ def _load_ramp(ctx: Run, st: Settings, pred, summary: dict, material) -> list[st
     summary["load_curve"] = ex.summary(curve)
     if rp.move == "sphere":
         summary["held_weight"] = _held_weight(ctx, st, pred, curve)
+        wrap = ex.wrap_angle(pred.result.X, start, curve.direction, pred.thickness)
+        summary["held_weight"]["wrap_deg"] = wrap
     if st.plot:
         from fabkit.io.plots_shell import plot_load_curve
 
@@ -334,6 +337,14 @@ def _load_ramp(ctx: Run, st: Settings, pred, summary: dict, material) -> list[st
     if "vtk" in st.formats:
         files.append(_write_vtk(out / "load_end.vtk", ctx.recipe.name, pred, curve.X, "end of the load ramp"))
     return files
+
+
+def _moved_sphere(pred):
+    """A copy of the sphere a holding ramp moves, where actuation left it (the ramp moves the original)."""
+    from fabkit.shell.contact import Sphere
+
+    ball = next(o for o in pred.external.contact.obstacles if isinstance(o, Sphere))
+    return Sphere(np.array(ball.centre, float), float(ball.radius))
 
 
 def _held_weight(ctx: Run, st: Settings, pred, curve) -> dict:
@@ -352,7 +363,8 @@ def _held_weight(ctx: Run, st: Settings, pred, curve) -> dict:
         "ratio": held_g / sheet_g,
         "escaped": bool(curve.success and curve.contacts[-1] == 0),
         "model": "frictionless contact: the sphere is held only by the closed geometry and the sheet's "
-        "elasticity (caging); friction would add to it",
+        "elasticity (caging), which needs the sheet past the sphere's equator facing the pull "
+        "(wrap_deg > 90); friction would add to it",
     }
     if st.ramp.object_density:
         r = float(st.obstacles.sphere[3])

@@ -286,7 +286,7 @@ def holding(quick):
         "\n## Holding test (gripper, thermal, t = 0.4, self-contact, 1.6 mm mesh, centre held within 1.5 mm)"
     )
     from fabkit.shell.contact import node_areas
-    from fabkit.shell.experiments import Ramp, run_ramp, wrap_angle
+    from fabkit.shell.experiments import Ramp, pressing_force, run_ramp, wrap_angle
     from fabkit.shell.predict import Actions
 
     h = 1.6
@@ -308,14 +308,26 @@ def holding(quick):
         " (frictionless); wrap: how far round the ball from its top the sheet reaches (within t of it);"
         " a frictionless grip needs wrap > 90 deg"
     )
-    head = ("ball R mm", "tris", "converged", "wrap deg", "start N", "peak N", "held g", "x own wt", "states")
+    head = (
+        "ball R mm",
+        "tris",
+        "converged",
+        "wrap deg",
+        "press N",
+        "start N",
+        "peak N",
+        "held g",
+        "x own wt",
+    )
+    head += ("mu min", "mu for 40x", "states")
     print(" ".join(f"{x:>9s}" for x in head) + f" {'s':>7s}  ramp")
-    for R in (7.5,) if quick else (3.5, 4.5, 6.0, 7.5):
+    for R in (7.5,) if quick else (4.5, 6.0, 7.5):
         t0 = time.perf_counter()
         a = Actions(self_contact=True, sphere=(0.0, 0.0, -(R + 0.25), R), pin=(0.0, 0.0, 1.5))
         p = predict(gripper(*THERMAL), *THERMAL, 0.4, 1.0, mesh_size=h, actions=a)
         ball = p.external.contact.obstacles[0]
         start = type(ball)(ball.centre.copy(), ball.radius)
+        press = pressing_force(p.external.contact, p.result.X, ball)
         c = run_ramp(p, *THERMAL, 1.0, Ramp("sphere", 2 * R, 8, hold=(0.0, 0.0, 1.5)), p.external)
         wrap = wrap_angle(p.result.X, start, c.direction, 0.4)
         own = 1.2 * float(node_areas(p.mesh.points, p.mesh.triangles).sum()) * 0.4 * 1e-3  # g
@@ -326,11 +338,21 @@ def holding(quick):
             str(len(p.mesh.triangles)),
             str(p.result.success),
             f"{wrap:.0f}",
+            f"{press:.4f}",
             f"{c.force[0]:.4f}",
         )
-        row += (f"{peak:.4f}", f"{held:.3f}", f"{held / own:.2f}", str(len(c.force)))
+        mu40 = 40 * own * 1e-3 * 9.81 / press if press > 0 else float("inf")
+        mu_min = 1 / np.tan(np.radians(wrap))
+        row += (f"{peak:.4f}", f"{held:.3f}", f"{held / own:.2f}", f"{mu_min:.2f}", f"{mu40:.2f}")
+        row += (str(len(c.force)),)
         print(" ".join(f"{x:>9s}" for x in row) + f" {time.perf_counter() - t0:7.1f}  {c.message}")
-    print("(start N < 0: the sheet pushes the ball away; the paper's gripper, 0.48 g, lifts ~40x its weight)")
+    print(
+        "(start N < 0: the sheet pushes the ball away; press N: the contact forces' magnitudes on the ball"
+        " after actuation, summed: a Coulomb friction mu could add at most mu x press to the hold"
+        " (not simulated); mu min = cot(wrap): below it no contact's friction can outweigh the push of its"
+        " normal force away from the sheet; mu for 40x: the mu the press bound needs for 40x the sheet's"
+        " own weight, as the paper's 0.48 g gripper lifts)"
+    )
 
 
 def main(argv=None):

@@ -17,7 +17,11 @@ stages: [director, toolpath, gcode, simulate]
 # held at its centre, actuates over a 15 mm ball of cork-like density 0.24 g/cm^3 under its centre
 # square; the ball is then pulled away from the centre until it escapes. simulate.held_weight reports
 # the largest weight held (frictionless contact: the grip holds only by geometry) and its ratio to the
-# gripper's own weight (the paper's gripper weighs 0.48 g and lifts ~40x that).
+# gripper's own weight (the paper's gripper weighs 0.48 g and lifts ~40x that), how far round the ball
+# the sheet reaches (wrap_deg: a frictionless grip needs > 90) and the arms' summed pressing force (a
+# friction mu could add at most mu times it). Here the held weight is 0: the arms, whose free curl
+# radius is ~3 mm at full actuation, roll into tubes beside the centre square and reach ~65 deg round
+# the ball (benchmarks/bench_shell.py --only holding).
 # Mesh 1.6 mm (~1.6k triangles): with self-contact and the ball, 1.2 and 0.8 mm did not converge in 200
 # Newton iterations.
 simulate:

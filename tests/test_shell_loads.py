@@ -110,6 +110,11 @@ def test_sphere_pressed_on_a_cantilever_strip_meets_beam_theory():
     delta = float(np.mean(c.X[tip, 2] - p.result.X[tip, 2]))
     EI = 3 * 1.0 * W * t**3 / 12
     assert c.force[-1] == pytest.approx(3 * EI * delta / 18.0**3, rel=0.06)
+    # the sphere presses straight up: the magnitudes of its contact forces add to the reaction
+    from fabkit.shell.experiments import pressing_force
+
+    ball = p.external.contact.obstacles[0]
+    assert pressing_force(p.external.contact, c.X, ball) == pytest.approx(c.force[-1], rel=0.02)
 
 
 def test_simulate_stage_writes_the_load_curve(tmp_path):

@@ -279,6 +279,15 @@ def wrap_angle(X, sphere, direction, reach: float) -> float:
     return float(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))).max())
 
 
+def pressing_force(contact, X, sphere) -> float:
+    """Sum of the magnitudes of the contact forces between the sheet and `sphere` (one of contact's
+    obstacles) at X (N): the normal load a Coulomb friction of coefficient mu would turn into at most
+    mu times as much tangential hold."""
+    k = next(i for i, o in enumerate(contact.obstacles) if o is sphere)
+    g = contact._obstacle_terms(X)[k][2]
+    return float(np.linalg.norm(g, axis=1).sum())
+
+
 def summary(curve: LoadCurve) -> dict:
     """The figures of a load curve: peak force and where, initial stiffness, the end."""
     i = curve.peak

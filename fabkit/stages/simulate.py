@@ -315,6 +315,7 @@ def _load_ramp(ctx: Run, st: Settings, pred, summary: dict, material) -> list[st
         max_newton=st.max_newton,
     )
     start = _moved_sphere(pred) if rp.move == "sphere" else None
+    pressing = ex.pressing_force(pred.external.contact, pred.result.X, _sphere(pred)) if start else None
     with recipe_keys(SHELL_KEYS):
         curve = ex.run_ramp(pred, *material, ramp, pred.external, progress=prefixed(ctx.progress, "ramp"))
     out = ctx.out
@@ -329,7 +330,9 @@ def _load_ramp(ctx: Run, st: Settings, pred, summary: dict, material) -> list[st
     if rp.move == "sphere":
         summary["held_weight"] = _held_weight(ctx, st, pred, curve)
         wrap = ex.wrap_angle(pred.result.X, start, curve.direction, pred.thickness)
-        summary["held_weight"]["wrap_deg"] = wrap
+        # friction at a contact wrap_deg round the sphere can outweigh its normal push only if mu > cot
+        mu_min = 1.0 / np.tan(np.radians(wrap)) if 0 < wrap < 90 else (0.0 if wrap >= 90 else None)
+        summary["held_weight"].update(wrap_deg=wrap, pressing_force=pressing, friction_needed=mu_min)
     if st.plot:
         from fabkit.io.plots_shell import plot_load_curve
 
@@ -339,11 +342,18 @@ def _load_ramp(ctx: Run, st: Settings, pred, summary: dict, material) -> list[st
     return files
 
 
+def _sphere(pred):
+    """The sphere a holding ramp moves (the first sphere obstacle)."""
+    from fabkit.shell.contact import Sphere
+
+    return next(o for o in pred.external.contact.obstacles if isinstance(o, Sphere))
+
+
 def _moved_sphere(pred):
     """A copy of the sphere a holding ramp moves, where actuation left it (the ramp moves the original)."""
     from fabkit.shell.contact import Sphere
 
-    ball = next(o for o in pred.external.contact.obstacles if isinstance(o, Sphere))
+    ball = _sphere(pred)
     return Sphere(np.array(ball.centre, float), float(ball.radius))
 
 
@@ -364,7 +374,9 @@ def _held_weight(ctx: Run, st: Settings, pred, curve) -> dict:
         "escaped": bool(curve.success and curve.contacts[-1] == 0),
         "model": "frictionless contact: the sphere is held only by the closed geometry and the sheet's "
         "elasticity (caging), which needs the sheet past the sphere's equator facing the pull "
-        "(wrap_deg > 90); friction would add to it",
+        "(wrap_deg > 90); a Coulomb friction mu would add at most mu * pressing_force (N, the "
+        "sum of the contact forces' magnitudes on the sphere after actuation; not simulated), and "
+        "only with mu > friction_needed = cot(wrap_deg)",
     }
     if st.ramp.object_density:
         r = float(st.obstacles.sphere[3])

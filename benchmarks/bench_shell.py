@@ -267,6 +267,9 @@ def resting(quick):
         print(" ".join(f"{x:>9s}" for x in row) + f" {drop / e - 1:+9.1%}")
 
 
+ARMS = ("+x", "-x", "+y", "-y")
+
+
 def arm_curls(p, centre_r: float = 1.5):
     """Per arm of the actuated 4-arm gripper (+x, -x, +y, -y): the radius of the circle best fitting its
     centre line from 10 mm out to the tip, and the height of that circle's centre above the centre
@@ -290,19 +293,19 @@ def holding(quick):
     from fabkit.shell.predict import Actions
 
     h = 1.6
-    p, s, cpu = cpu_timed(
-        predict,
-        gripper(*THERMAL),
-        *THERMAL,
-        0.4,
-        1.0,
-        mesh_size=h,
-        actions=Actions(self_contact=True, pin=(0, 0, 1.5)),
+    print("free actuation (no ball) of the thermal print at a fraction f of the thermal stretches:")
+    print(
+        f"{'f':>5s} {'lambdas':>13s} {'converged':>9s} {'CPU s':>6s} " + " ".join(f"{a:>14s}" for a in ARMS)
     )
-    print(f"free actuation (no ball): converged {p.result.success}, {s:.1f} s wall, {cpu:.1f} s CPU")
-    print(f"{'arm':>5s} {'curl R mm':>10s} {'curl centre z mm':>17s}")
-    for name, R, z in arm_curls(p):
-        print(f"{name:>5s} {R:10.2f} {z:17.2f}")
+    for frac in (1.0, 0.5, 0.25):
+        lam = (1 - frac * (1 - THERMAL[0]), 1 + frac * (THERMAL[1] - 1))
+        a = Actions(self_contact=True, pin=(0, 0, 1.5))
+        p, s, cpu = cpu_timed(predict, gripper(*THERMAL), *lam, 0.4, 1.0, mesh_size=h, actions=a)
+        arms = " ".join(f"{R:6.2f} / {z:+5.1f}" for _, R, z in arm_curls(p))
+        print(f"{frac:5.2f} {lam[0]:6.3f},{lam[1]:6.3f} {p.result.success!s:>9s} {cpu:6.1f} {arms}")
+    print(
+        "(per arm: curl radius mm / height of the curl's centre above the centre square mm: < 0 curls down)"
+    )
     print(
         "\nball under the centre square during actuation, then pulled away from the centre until it escapes"
         " (frictionless); wrap: how far round the ball from its top the sheet reaches (within t of it);"

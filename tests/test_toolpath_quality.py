@@ -15,17 +15,28 @@ from fabkit.lce.field import DirectorField
 from fabkit.lce.slicer.ordering import join_loops
 
 
-def test_auto_keeps_the_method_with_the_lower_objective():
+def test_auto_keeps_the_candidate_with_the_lowest_objective():
     f = strip("S-", 2.0, 4.0)
     d = 0.25
-    auto = slicer.slice_field(f, slice_settings(d))
-    score = {}
-    for m in ("interface", "evenly_spaced"):
-        tp = slicer.slice_field(f, slice_settings(d, method=m))
-        score[m] = pq.layer_quality(f, tp.layers[0], d, 0.25)["vs_objective"]
-        if m == auto.settings.method:
+    cfg = slice_settings(d)
+    auto = slicer.slice_field(f, cfg)
+    cands = slicer.auto_candidates(cfg)
+    # both methods, and the front ending its lines by the width left between both neighbours
+    assert [(c.method, c.gap, c.test) for c in cands[1:]] == [
+        ("evenly_spaced", 0, 0.55),
+        ("evenly_spaced", 1.3, 0.3),
+    ]
+    assert cands[0].method == "interface" and cands[2].min_length == pytest.approx(1.5 * d)
+    score = []
+    for c in cands:
+        tp = slicer.slice_field(f, c)
+        score.append(pq.layer_quality(f, tp.layers[0], d, 0.25)["vs_objective"])
+        if c == auto.settings:
             assert all(np.array_equal(a, b) for a, b in zip(auto.layers[0], tp.layers[0]))
-    assert score[auto.settings.method] == min(score.values()) and len(set(score.values())) == 2
+    assert auto.settings in cands and score[cands.index(auto.settings)] == min(score)
+    assert len(set(score)) == 3
+    # a gap rule already set: no third candidate
+    assert len(slicer.auto_candidates(slice_settings(d, gap=1.5))) == 2
 
 
 def _rings(radii, n=400):

@@ -187,9 +187,9 @@ def test_front_places_each_line_one_spacing_beside_its_parent():
         (np.array([[0.0, 1.5], [6.0, 1.5]]),),
     )
     d = 0.2
-    paths = slicer.slice_field(
-        f, slice_settings(d, method="evenly_spaced", edge=0.0, steer_max=0.0)
-    ).layers[0]
+    paths = slicer.slice_field(f, slice_settings(d, method="evenly_spaced", edge=0.0, steer_max=0.0)).layers[
+        0
+    ]
     ys = np.sort([p[:, 1].mean() for p in paths])
     assert all(np.ptp(p[:, 1]) < 1e-9 for p in paths)
     k = np.round((ys - 1.5) / d)
@@ -201,6 +201,29 @@ def test_front_places_each_line_one_spacing_beside_its_parent():
     assert np.diff(ys).min() > 0.55 * d - 0.01
     # straight lines span the whole inset width (both ends bisected onto the outline to step / 2^12)
     assert all(abs(slicer.path_length(p) - (6 - d)) < 2 * 0.05 / 2**12 for p in paths)
+
+
+def test_front_line_ends_by_the_width_between_both_neighbours():
+    from fabkit.lce.slicer.placement import Canvas
+
+    f = DirectorField(box(0, 0, 6, 3), lambda x, y: np.zeros_like(np.asarray(x + y, float)))
+    d = 0.2
+    below, above = np.array([[0.5, 1.0], [5.5, 1.0]]), np.array([[0.5, 1.0 + 1.2 * d], [5.5, 1.0 + 1.2 * d]])
+    mid = np.array([[3.0, 1.0 + 0.6 * d], [3.0, 1.0 + 0.4 * d]])
+    off = slice_settings(d, method="evenly_spaced", test=0.3)
+    on = slice_settings(d, method="evenly_spaced", test=0.3, gap=1.3)
+    for cfg in (off, on):
+        c = Canvas(f, cfg)
+        c.accept([below])
+        one_side = c.near(mid)  # one neighbour only: the nearest distance
+        assert one_side == pytest.approx(c.ras.sample(mid))
+        assert one_side == pytest.approx([0.6 * d, 0.4 * d], abs=1e-3)
+        c.accept([above])
+        near = c.near(mid)
+        if cfg.gap == 0:
+            assert near == pytest.approx(c.ras.sample(mid))
+        else:  # 1.2 d between the neighbours: test d + 1.2 d - 1.3 d (to the raster: a cell is d / 4)
+            assert near == pytest.approx([0.2 * d, 0.2 * d], abs=0.05 * d) and np.all(near < cfg.test * d)
 
 
 @pytest.mark.parametrize("starts", [0, 2])

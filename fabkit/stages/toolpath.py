@@ -63,6 +63,14 @@ class Settings:
     test: float = setting(
         0.55, gt=0, hi=1.0, doc="evenly_spaced: a front line stops within test x line width of another"
     )
+    gap: float = setting(
+        0.0,
+        lo=0,
+        hi=3.0,
+        doc="evenly_spaced: a front line also stops where the space between its neighbours on both "
+        "sides is below gap x line width (0: off; method auto also tries test 0.3, gap 1.3, paths down "
+        "to 1.5 line widths)",
+    )
     starts: int = setting(
         2, lo=0, hi=256, doc="evenly_spaced: start lines per interface (0: edge lines only)"
     )
@@ -124,6 +132,7 @@ def slice_settings(settings: Settings, print_settings):
         stride=tp.stride,
         edge=tp.edge,
         test=tp.test,
+        gap=tp.gap,
         starts=tp.starts,
         front_seed=tp.front_seed,
         ramp=tp.spiral_ramp_widths,

@@ -14,8 +14,12 @@ Method (farthest-point streamline placement on a distance raster):
 - method 'evenly_spaced' replaces the interface seeds by a Jobard & Lefer (1997) front: start
   lines through `starts` points on each interface, then generation by generation new lines seeded
   exactly one line width beside the last ones (`seeding.front`); the rounds above then fill the gaps;
-- method 'auto' slices the first layer both ways and keeps the method whose layer has the lower
-  Vector Slicer objective (`_first_layer`); the other layers use that method;
+  with `gap` > 0 a front line also ends where the space between its neighbours on both sides (the
+  nearest path and the one across the line from it) is narrower than `gap` line widths, so a line
+  squeezed between two others ends at the same spacing as one converging on a single neighbour;
+- method 'auto' slices the first layer with each method and with the front ending its lines by that
+  width (`auto_candidates`), and keeps the settings whose layer has the lowest Vector Slicer
+  objective (`_first_layer`); the other layers use them;
 - paths are simplified (Douglas-Peucker, `tolerance`) and ordered greedily by nearest end, with
   reversal, to keep travel short -- `ordering`.
 Paths are centre lines inside the outline inset by half a line width, so the printed line ends
@@ -74,6 +78,7 @@ class SliceSettings:
     ramp: float  # nested closed loops joined into a spiral, ramping over this many d (0: loops kept)
 
     phase: float = 0.0  # seeds along the outline and interfaces moved by this many spacings (stagger)
+    front_phase: float = 0.0  # evenly_spaced: the front's candidates moved along their parent (stagger)
     inset: float = 0.5  # centre lines stay this many line widths inside the outline
     reach: float = 1.5  # the path distance raster's cutoff, in line widths (steering sees paths this near)
     max_rounds: int = 60
@@ -83,6 +88,10 @@ class SliceSettings:
     interface_seeds: bool = True
     every: float = 2.0  # evenly_spaced: candidate seeds every `every` line widths along a parent
     choose_grid: float = 0.25  # method 'auto': quality raster cell, in line widths
+    # method 'auto': the evenly_spaced variant ending lines by the gap width: test, gap, and prune
+    # length in line widths (at most: shorter fill pieces close the wedges those ends leave)
+    auto_ends: tuple = (0.3, 1.3, 1.5)
+    gap: float = 0.0  # evenly_spaced: a front line also stops where its two neighbours are < gap * d apart
 
 
 @dataclass(kw_only=True)
@@ -142,17 +151,28 @@ def slice_field(fld, cfg: SliceSettings, progress=None) -> Toolpaths:
 METHODS = ("interface", "evenly_spaced")
 
 
+def auto_candidates(cfg):
+    """The settings method 'auto' tries: each method as configured, and evenly_spaced ending its lines
+    by the width left between both neighbours (`auto_ends`: test, gap, the prune length at most that
+    many line widths) unless that rule is already on."""
+    out = [replace(cfg, method=m) for m in METHODS]
+    if cfg.gap <= 0:
+        test, gap, widths = cfg.auto_ends
+        shortest = min(cfg.min_length, widths * cfg.line_width)
+        out.append(replace(cfg, method="evenly_spaced", test=test, gap=gap, min_length=shortest))
+    return out
+
+
 def _first_layer(fld, cfg):
     """(settings with the method resolved, the first layer's paths, rounds). Method 'auto' slices the
-    first layer with both methods and keeps the one with the lower Vector Slicer objective
-    (path_quality, on a raster of `choose_grid` line widths); a tie keeps 'interface'."""
+    first layer with every candidate (`auto_candidates`) and keeps the one with the lowest Vector
+    Slicer objective (path_quality, on a raster of `choose_grid` line widths); a tie keeps the first."""
     if cfg.method != "auto":
         return (cfg, *place(fld, cfg))
     from fabkit.lce.path_quality import layer_quality
 
     best, rounds = None, 0
-    for method in METHODS:
-        c = replace(cfg, method=method)
+    for c in auto_candidates(cfg):
         raw, n = place(fld, c)
         rounds += n
         paths = [simplify(p, cfg.tolerance) for p in raw]
@@ -180,7 +200,8 @@ def n_distinct(cfg) -> int:
 
 def _staggered(fld, cfg, phase, first):
     """One staggered layer: the method's seeds moved by `phase` spacings along the outline and the
-    interfaces; where that moves no line (no such seeds, or lines along the interfaces), seeds
+    interfaces; where that moves no line (lines along the interfaces), the front's candidates moved
+    by `phase` of their spacing along their parents; where neither does (no such seeds), seeds
     `phase` spacings beside `first` instead."""
     from fabkit.lce.slicer.seeding import has_line_seeds
 
@@ -189,6 +210,10 @@ def _staggered(fld, cfg, phase, first):
         raw, rounds = place(fld, moved)
         if not _same_lines(raw, first, cfg.tolerance):
             return raw, rounds
+        if cfg.method == "evenly_spaced":  # the same first lines: move where the front seeds beside them
+            raw, more = place(fld, replace(moved, front_phase=phase))
+            if not _same_lines(raw, first, cfg.tolerance):
+                return raw, rounds + more
     return place(fld, moved, initial_seeds=shift_seeds(_beside_what(first, cfg), cfg.line_width, phase))
 
 

@@ -43,6 +43,21 @@ class Canvas:
         """Free distance at p: to the nearest accepted path or the outline, whichever is nearer."""
         return np.minimum(self.ras.sample(p), self.outline(p))
 
+    def near(self, p):
+        """Distance from p to the nearest accepted path, lowered where the space between the paths on
+        both sides of p (the nearest one and the one across p from it) is narrower than `gap` line
+        widths: min(D1, test d + D1 + D2 - gap d), so a front line ends where either is reached."""
+        d1 = self.ras.sample(p)
+        cfg = self.cfg
+        if cfg.gap <= 0:
+            return d1
+        d = cfg.line_width
+        _, g = self.ras.sample_with_gradient(p)
+        u = g / np.maximum(np.hypot(g[:, 0], g[:, 1]), 1e-300)[:, None]
+        v = self.ras.sample(p + 0.5 * d * u)  # min(D1 + d/2, D2 - d/2) in the gap across p
+        d2 = np.where(v < d1 + 0.5 * d - 0.05 * d, v + 0.5 * d, np.inf)
+        return np.minimum(d1, cfg.test * d + d1 + d2 - cfg.gap * d)
+
     def trace(self, seeds, halt=None, untraced=None):
         return trace(self.fld, self.poly, seeds, self.cfg.step, self.max_length, self.steer, halt, untraced)
 
@@ -69,15 +84,14 @@ class Canvas:
         if len(seeds) == 0:
             return []
         seeds = seeds[self.free(seeds) >= free * d]
-        traces, idx = self.trace(seeds, lambda q: self.ras.sample(q) < limit)
+        traces, idx = self.trace(seeds, lambda q: self.near(q) < limit)
         new = []
         for pth, i0 in zip(traces, idx):
             if len(pth) < 2:
                 continue
-            dist = self.ras.sample(pth)
-            if dist[i0] < free * d:  # a line of this batch took the place
+            if self.ras.sample(pth[i0 : i0 + 1])[0] < free * d:  # a line of this batch took the place
                 continue
-            run = cut(pth, i0, dist, limit)
+            run = cut(pth, i0, self.near(pth), limit)
             if self.long_enough(run):
                 self.keep(run)
                 new.append(run)

@@ -181,7 +181,8 @@ def front(canvas, cfg, seeds=None) -> int:
     generations = 0
     while gen:
         # a candidate's parent is exactly d away, so it must be allowed closer than d
-        gen = canvas.grow(_beside(canvas.fld, gen, d, cfg.every), min(cfg.front_seed, 0.999), limit)
+        cand = _beside(canvas.fld, gen, d, cfg.every, cfg.front_phase)
+        gen = canvas.grow(cand, min(cfg.front_seed, 0.999), limit)
         generations += 1
     return generations
 
@@ -216,10 +217,10 @@ def _front_starts(canvas, starts, have_edge_lines, shift=0.0):
     return np.vstack(out) if out else np.zeros((0, 2))
 
 
-def _beside(fld, lines, d, every):
-    """Candidates one line width beside every line (every `every` d along it, both sides, along the
-    local director normal)."""
-    q = np.vstack([even_points(p, every * d) for p in lines])
+def _beside(fld, lines, d, every, phase=0.0):
+    """Candidates one line width beside every line (every `every` d along it, moved along it by
+    `phase` of that spacing, both sides, along the local director normal)."""
+    q = np.vstack([even_points(p, every * d, phase) for p in lines])
     n = fld.director(q[:, 0], q[:, 1])
     nrm = np.column_stack([-n[:, 1], n[:, 0]])
     cand = np.stack([q + d * nrm, q - d * nrm], axis=1).reshape(-1, 2)

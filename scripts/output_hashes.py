@@ -51,7 +51,8 @@ def main(argv: list[str]) -> int:
     if "--compare" in argv:
         base = json.loads(Path(argv[argv.index("--compare") + 1]).read_text())
         if "--recipes" in argv:
-            base = {k: v for k, v in base.items() if k.split("/")[0] in h or k.split("/")[0] in keep}
+            ran = {k.split("/")[0] for k in h}  # recipe folders, the shared sheet, index.html
+            base = {k: v for k, v in base.items() if k.split("/")[0] in ran}
         changed = sorted(k for k in set(base) | set(h) if base.get(k) != h.get(k))
         for k in changed:
             print(f"DIFFERS  {k}")

@@ -30,7 +30,9 @@ def test_auto_keeps_the_candidate_with_the_lowest_objective():
     score = []
     for c in cands:
         tp = slicer.slice_field(f, c)
-        score.append(pq.layer_quality(f, tp.layers[0], d, 0.25)["vs_objective"])
+        # the gap-ended front is kept only when clearly lower (auto_margin)
+        handicap = cfg.auto_margin if c.gap > 0 else 1.0
+        score.append(pq.layer_quality(f, tp.layers[0], d, 0.25)["vs_objective"] / handicap)
         if c == auto.settings:
             assert all(np.array_equal(a, b) for a, b in zip(auto.layers[0], tp.layers[0]))
     assert auto.settings in cands and score[cands.index(auto.settings)] == min(score)

@@ -266,7 +266,7 @@ def test_stagger_layers_differ_and_gaps_do_not_stack():
     # alternate repeats one layer: its gaps and overlaps go through the whole sheet
     assert alt["empty_all_layers"] == pytest.approx(1 - alt["coverage"])
     assert q["empty_all_layers"] < 0.5 * alt["empty_all_layers"]
-    assert q["overlap_all_layers"] < 0.2 * alt["overlap_all_layers"]
+    assert q["overlap_all_layers"] < 0.25 * alt["overlap_all_layers"]
     assert 0 < q["vs_objective"] < 0.01
     # a field seeded from neither outline nor interface (radial disk) is staggered beside layer 1
     disc = shapely.Point(0, 0).buffer(2.0, 64)

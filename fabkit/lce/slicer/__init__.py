@@ -91,6 +91,7 @@ class SliceSettings:
     # method 'auto': the evenly_spaced variant ending lines by the gap width: test, gap, and prune
     # length in line widths (at most: shorter fill pieces close the wedges those ends leave)
     auto_ends: tuple = (0.3, 1.3, 1.5)
+    auto_margin: float = 0.92  # method 'auto': that variant is kept below this share of the best other
     gap: float = 0.0  # evenly_spaced: a front line also stops where its two neighbours are < gap * d apart
 
 
@@ -166,7 +167,9 @@ def auto_candidates(cfg):
 def _first_layer(fld, cfg):
     """(settings with the method resolved, the first layer's paths, rounds). Method 'auto' slices the
     first layer with every candidate (`auto_candidates`) and keeps the one with the lowest Vector
-    Slicer objective (path_quality, on a raster of `choose_grid` line widths); a tie keeps the first."""
+    Slicer objective (path_quality, on a raster of `choose_grid` line widths); a tie keeps the first.
+    The front ending its lines by the gap width must score below `auto_margin` of the others: one
+    coarse first layer does not show the overlap its ends stack through the layers."""
     if cfg.method != "auto":
         return (cfg, *place(fld, cfg))
     from fabkit.lce.path_quality import layer_quality
@@ -177,6 +180,8 @@ def _first_layer(fld, cfg):
         rounds += n
         paths = [simplify(p, cfg.tolerance) for p in raw]
         score = layer_quality(fld, paths, cfg.line_width, cfg.choose_grid)["vs_objective"]
+        if c.gap > cfg.gap:
+            score /= cfg.auto_margin
         if best is None or score < best[0]:
             best = (score, c, raw)
     return best[1], best[2], rounds
@@ -200,9 +205,10 @@ def n_distinct(cfg) -> int:
 
 def _staggered(fld, cfg, phase, first):
     """One staggered layer: the method's seeds moved by `phase` spacings along the outline and the
-    interfaces; where that moves no line (lines along the interfaces), the front's candidates moved
-    by `phase` of their spacing along their parents; where neither does (no such seeds), seeds
-    `phase` spacings beside `first` instead."""
+    interfaces; where that moves no line (lines along the interfaces) and the front ends its lines by
+    the gap width, the front's candidates moved by `phase` of their spacing along their parents (with
+    the nearest-line ends those layers stack their overlaps: A- 1.3 % in every layer); otherwise
+    seeds `phase` spacings beside `first`."""
     from fabkit.lce.slicer.seeding import has_line_seeds
 
     moved = replace(cfg, phase=phase)
@@ -210,7 +216,7 @@ def _staggered(fld, cfg, phase, first):
         raw, rounds = place(fld, moved)
         if not _same_lines(raw, first, cfg.tolerance):
             return raw, rounds
-        if cfg.method == "evenly_spaced":  # the same first lines: move where the front seeds beside them
+        if cfg.method == "evenly_spaced" and cfg.gap > 0:  # the same first lines: move the candidates
             raw, more = place(fld, replace(moved, front_phase=phase))
             if not _same_lines(raw, first, cfg.tolerance):
                 return raw, rounds + more

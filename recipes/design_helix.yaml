@@ -1,4 +1,4 @@
-# Inverse design (issue 13): paper pieces whose curved fold traces a circular helix of radius 30 mm and
+# Inverse design: paper pieces whose curved fold traces a circular helix of radius 30 mm and
 # pitch 50 mm over 120 mm at a fold angle of 100 deg (isometric, exact). Writes design.yaml, the forward
 # recipe of the designed pieces; `fabkit run` it for the cut files.
 name: design_helix

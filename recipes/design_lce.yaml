@@ -1,4 +1,4 @@
-# Inverse design (issue 13), mode lce: the printed strip width of an S+ LCE fold (4 layers, 0.4 mm,
+# Inverse design, mode lce: the printed strip width of an S+ LCE fold (4 layers, 0.4 mm,
 # swollen in toluene) whose equilibrium fold line curls to kappa = 0.2 /mm (radius 5 mm). The width comes
 # from inverting the homogeneous LCE equilibrium law exactly; design.yaml is the printing recipe.
 name: design_lce

@@ -51,16 +51,6 @@ def expression(kappa0: float, c) -> str:
     return f"{kappa0!r} * ({' + '.join(terms)})"
 
 
-def series(kappa0: float, c, L: float):
-    c = np.asarray(c, float)
-
-    def kappa_g(s):
-        s = np.asarray(s, float)
-        return kappa0 * sum(c[j] * np.cos(j * np.pi * s / L) for j in range(len(c))) + 0.0 * s
-
-    return kappa_g
-
-
 def frenet_points(kappa: np.ndarray, tau: np.ndarray, h: float) -> np.ndarray:
     """Points (B, n, 3) of lines with curvature and torsion (B, n) at nodes h apart: on each interval the
     frame turns about the mean Darboux vector (tau, 0, kappa) (exact for a helix), the point moving along

@@ -25,40 +25,29 @@ READS_FILES: tuple[str, ...] = ()
 NEEDS_FOLD = True
 
 
+def _per_item(n: int, doc: str):
+    """A list setting of up to four items of n numbers each, given one after the other."""
+    return setting((), lo=-1e4, hi=1e4, items=tuple(range(0, 5 * n, n)), doc=doc)
+
+
 @dataclass(frozen=True, kw_only=True)
 class Obstacles:
-    plane: tuple[float, ...] = setting(
-        (),
-        lo=-1e4,
-        hi=1e4,
-        items=(0, 6, 12, 18, 24),
-        doc="rigid planes: point x, y, z and normal (towards the sheet), mm; 6 numbers per plane",
+    plane: tuple[float, ...] = _per_item(
+        6, "rigid planes: point x, y, z and normal (towards the sheet), mm; 6 numbers per plane"
     )
-    sphere: tuple[float, ...] = setting(
-        (),
-        lo=-1e4,
-        hi=1e4,
-        items=(0, 4, 8, 12, 16),
-        doc="rigid spheres: centre x, y, z and radius, mm; 4 numbers per sphere",
+    sphere: tuple[float, ...] = _per_item(
+        4, "rigid spheres: centre x, y, z and radius, mm; 4 numbers per sphere"
     )
 
 
 @dataclass(frozen=True, kw_only=True)
 class Loads:
     density: float = setting(0.0, lo=0, hi=100, doc="sheet density for gravity along -z, g/cm^3 (0 = none)")
-    force: tuple[float, ...] = setting(
-        (),
-        lo=-1e4,
-        hi=1e4,
-        items=(0, 5, 10, 15, 20),
-        doc="point forces: reference x, y (mm; the nearest node) and fx, fy, fz (N); 5 numbers per force",
+    force: tuple[float, ...] = _per_item(
+        5, "point forces: reference x, y (mm; the nearest node) and fx, fy, fz (N); 5 numbers per force"
     )
-    pin: tuple[float, ...] = setting(
-        (),
-        lo=-1e4,
-        hi=1e4,
-        items=(0, 3, 6, 9, 12),
-        doc="hold the nodes within r of reference x, y: x, y, r (mm); 3 numbers per disc",
+    pin: tuple[float, ...] = _per_item(
+        3, "hold the nodes within r of reference x, y: x, y, r (mm); 3 numbers per disc"
     )
 
 

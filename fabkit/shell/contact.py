@@ -21,7 +21,7 @@ the sheet). Gravity and point forces are linear potentials -f . x on the nodes.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -129,16 +129,6 @@ class Sphere:
 class Plane:
     point: np.ndarray  # (3,)
     normal: np.ndarray  # (3,) unit, pointing to the side the sheet is on
-
-
-@dataclass
-class Loads:
-    """External actions on the sheet. forces: (N, 3) nodal forces (gravity and point forces, N);
-    pinned: boolean (N,) mask of nodes held at their start positions."""
-
-    forces: np.ndarray | None = None
-    pinned: np.ndarray | None = None
-    obstacles: list = field(default_factory=list)
 
 
 @dataclass

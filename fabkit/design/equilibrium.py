@@ -185,28 +185,27 @@ class _Problem(_Newton):
         pts = frenet_points(np.atleast_2d(kappa), np.atleast_2d(tau), self.h)
         return np.stack([rigid_fit(x, self.r) for x in pts])
 
-    def limits(self, p, st):
-        """Admissible widths per node of each flank for equilibrium st."""
+    def rulings(self, p, st):
+        """(kappa_g, ruling angle beta) per node of each flank for equilibrium st."""
         from fabkit.geometry import kinematics as kin
-        from fabkit.geometry.surface import ruling_width_limit
 
-        out = []
         for kg, a in zip(self.kappa_g(p), st["alpha"]):
             da = np.gradient(a, self.l, edge_order=2)
-            beta = kin.ruling_angle(a, da, st["tau"], st["kappa"])
-            out.append(ruling_width_limit(self.l, kg, beta))
-        return out
+            yield kg, kin.ruling_angle(a, da, st["tau"], st["kappa"])
+
+    def limits(self, p, st):
+        """Admissible widths per node of each flank for equilibrium st."""
+        from fabkit.geometry.surface import ruling_width_limit
+
+        return [ruling_width_limit(self.l, kg, beta) for kg, beta in self.rulings(p, st)]
 
     def slant(self, p, st):
         """Per flank and node: how far |cot beta| exceeds the steepest ruling that still reaches the free
         edge at the requested width (geometry.surface.ruling_reach_limit), >= 0."""
-        from fabkit.geometry import kinematics as kin
         from fabkit.geometry.surface import ruling_reach_limit
 
         out = []
-        for kg, a, w in zip(self.kappa_g(p), st["alpha"], self.widths):
-            da = np.gradient(a, self.l, edge_order=2)
-            beta = kin.ruling_angle(a, da, st["tau"], st["kappa"])
+        for (kg, beta), w in zip(self.rulings(p, st), self.widths):
             need = np.minimum(ruling_reach_limit(np.abs(kg), w), np.radians(80.0))
             out.append(np.maximum(np.abs(1 / np.tan(beta)) - 1 / np.tan(need), 0.0))
         return out

@@ -210,16 +210,19 @@ class _Problem(_Newton):
             out.append(np.maximum(np.abs(1 / np.tan(beta)) - 1 / np.tan(need), 0.0))
         return out
 
-    def residual(self, p, st, weight):
-        pts = self.line(st["kappa"], st["tau"])[0]
+    def residual(self, p, st, weight, pts=None):
+        """Position rows of the line of st (its aligned points pts when already integrated), then the
+        ruling-slant rows."""
+        if pts is None:
+            pts = self.line(st["kappa"], st["tau"])[0]
         rows = [((pts - self.r) / self.L).ravel()]
         if weight > 0:
             rows += [weight * np.sqrt(self.h / self.L) * x for x in self.slant(p, st)]
         return np.concatenate(rows)
 
-    def jacobian(self, st, weight):
-        """Columns d(residual)/dp_k: the equilibrium moved along du*/dp_k (implicit function theorem),
-        kappa and tau re-evaluated there, the lines integrated together."""
+    def jacobian(self, st, weight, base):
+        """Columns d(residual)/dp_k (base: the residual at st): the equilibrium moved along du*/dp_k
+        (implicit function theorem), kappa and tau re-evaluated there, the lines integrated together."""
         p, u, free, H = st["p"], st["u"], st["free"], st["H"]
         E = st["E"]
         g0 = self.call(E, u)[1]
@@ -239,15 +242,11 @@ class _Problem(_Newton):
             ts.append(tau)
             sts.append(dict(kappa=kappa, tau=tau, alpha=alpha))
         pts = self.line(np.array(ks), np.array(ts))
-        base = self.residual(p, st, weight)
         cols = []
         for k in range(len(p)):
-            rows = [((pts[k] - self.r) / self.L).ravel()]
-            if weight > 0:
-                dp = np.zeros_like(p)
-                dp[k] = eps
-                rows += [weight * np.sqrt(self.h / self.L) * x for x in self.slant(p + dp, sts[k])]
-            cols.append((np.concatenate(rows) - base) / eps)
+            dp = np.zeros_like(p)
+            dp[k] = eps
+            cols.append((self.residual(p + dp, sts[k], weight, pts[k]) - base) / eps)
         return np.stack(cols, axis=1)
 
 
@@ -274,7 +273,7 @@ def _levenberg_marquardt(prob: _Problem, p, weight: float, maxiter: int):
     r = prob.residual(p, st, weight)
     lam, iterations = 1e-3, 0
     for iterations in range(1, maxiter + 1):
-        J = prob.jacobian(st, weight)
+        J = prob.jacobian(st, weight, r)
         A, g = J.T @ J, J.T @ r
         improved = False
         for _ in range(12):

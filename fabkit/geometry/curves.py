@@ -205,8 +205,8 @@ class PointsSpline:
         return SpaceCurve(np.asarray(l, float), self._r(u), t, np.cross(b, t), b, kappa, tau)
 
 
-def curve_from_points(points: np.ndarray, n: int | None = None, smoothing: float = 0.0) -> SpaceCurve:
+def curve_from_points(points: np.ndarray, n: int | None = None) -> SpaceCurve:
     """Frenet frame, curvature and torsion of a sampled space curve at n points evenly spaced in arc
     length (PointsSpline through the points)."""
-    sp = PointsSpline(points, smoothing)
+    sp = PointsSpline(points)
     return sp.curve(np.linspace(0.0, sp.length, n or len(points)))

@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
+from fabkit.io.plots import save
+
 
 def _rings(geom):
     polys = getattr(geom, "geoms", [geom])
@@ -49,12 +51,11 @@ def plot_layer(path: Path, domain, paths, interfaces=(), title: str = "", travel
     if title:
         ax.set_title(title, fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, metadata={"Software": None})
-    plt.close(fig)
-    return Path(path).name
+    return save(fig, path)
 
 
 GAP, OVER, ONE, OUT = (0.85, 0.1, 0.1), (0.1, 0.3, 0.9), (0.86, 0.86, 0.86), (1.0, 1.0, 1.0)
+PART = (0.98, 0.65, 0.2)  # empty in some layer only
 
 
 def defect_image(count, inside, partial=None):
@@ -64,7 +65,7 @@ def defect_image(count, inside, partial=None):
     img[:] = OUT
     img[inside] = ONE
     if partial is not None:
-        img[inside & partial] = (0.98, 0.65, 0.2)
+        img[inside & partial] = PART
     img[inside & (count == 0)] = GAP
     img[inside & (count >= 2)] = OVER
     return img
@@ -74,7 +75,7 @@ LAYER_LABELS = (("gap", GAP), ("overlap", OVER), ("covered once", ONE))
 UNION_LABELS = (
     ("empty in every layer", GAP),
     ("overlapped in every layer", OVER),
-    ("empty in some layer", (0.98, 0.65, 0.2)),
+    ("empty in some layer", PART),
 )
 
 
@@ -115,6 +116,4 @@ def plot_defects(
     if title:
         fig.suptitle(title, fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, metadata={"Software": None})
-    plt.close(fig)
-    return Path(path).name
+    return save(fig, path)

@@ -126,12 +126,18 @@ def layer_counts(fld, toolpaths, grid=0.125):
     return out
 
 
-def stack_figures(counts) -> dict:
-    """Area fractions empty in every layer and overlapped in every layer (counts: layer_counts)."""
+def stack_masks(counts):
+    """(empty in every layer, overlapped in every layer) masks of the cells inside the shape."""
     inside = counts[0][1]
-    n_in = max(int(inside.sum()), 1)
     empty = np.logical_and.reduce([c[0] == 0 for c in counts]) & inside
     over = np.logical_and.reduce([c[0] >= 2 for c in counts]) & inside
+    return empty, over
+
+
+def stack_figures(counts) -> dict:
+    """Area fractions empty in every layer and overlapped in every layer (counts: layer_counts)."""
+    n_in = max(int(counts[0][1].sum()), 1)
+    empty, over = stack_masks(counts)
     return {"empty_all_layers": float(empty.sum()) / n_in, "overlap_all_layers": float(over.sum()) / n_in}
 
 

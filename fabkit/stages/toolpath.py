@@ -151,7 +151,7 @@ def _defect_maps(ctx, fld, paths, counts, q, cell):
     import numpy as np
 
     from fabkit.io.plots_paths import UNION_LABELS, defect_image, plot_defects
-    from fabkit.lce.path_quality import segment_errors
+    from fabkit.lce.path_quality import segment_errors, stack_masks
 
     x0, y0 = fld.domain.bounds[:2]
     ny, nx = counts[0][0].shape
@@ -169,8 +169,7 @@ def _defect_maps(ctx, fld, paths, counts, q, cell):
         files.append(plot_defects(ctx.out / name, fld.domain, img, extent, seg, np.degrees(err), title))
     inside = counts[0][1]
     empty_any = np.logical_or.reduce([c[0] == 0 for c in counts])
-    empty_all = np.logical_and.reduce([c[0] == 0 for c in counts])
-    over_all = np.logical_and.reduce([c[0] >= 2 for c in counts])
+    empty_all, over_all = stack_masks(counts)
     union = np.where(empty_all, 0, np.where(over_all, 2, 1))
     title = (
         f"{ctx.recipe.name}, all {len(paths.layers)} layers: empty in every layer "

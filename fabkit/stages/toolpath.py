@@ -139,12 +139,6 @@ def slice_settings(settings: Settings, print_settings):
     )
 
 
-def pq_key(layer):
-    from fabkit.lce.path_quality import _geometry_key
-
-    return _geometry_key(layer)
-
-
 def _defect_maps(ctx, fld, paths, counts, q, cell):
     """paths_layer<k>_defects.png (gaps, overlaps, angle error) and paths_defects_all.png (empty
     and overlapped in every layer, orange where some layer only is empty)."""
@@ -232,7 +226,7 @@ def run(ctx: Run, settings: Settings) -> StageResult:
         files += _defect_maps(ctx, fld, paths, counts, q, tp.quality_grid * d)
     summary = {
         "toolpath": {
-            "distinct_layers": len({pq_key(lay) for lay in paths.layers}),
+            "distinct_layers": len({path_quality._geometry_key(lay) for lay in paths.layers}),
             **q,
             "line_width": d,
             "layer_mode": tp.layer_mode,

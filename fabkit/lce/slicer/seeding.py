@@ -15,15 +15,19 @@ from fabkit.lce.slicer.polyline import even_points, resample
 from fabkit.lce.slicer.tracing import inside
 
 
+def _rings(poly):
+    """Coordinates of every exterior and interior ring of a (multi)polygon."""
+    import shapely
+
+    return [np.asarray(r.coords) for g in shapely.get_parts(poly) for r in [g.exterior, *g.interiors]]
+
+
 def edge_seeds(fld, poly, d, max_angle, phase=0.0):
     """Seeds every line width along the inset outline (nudged just inside it) where the director
     runs within max_angle of the outline: the streamline through them is the contour-parallel
     line next to the outline, so the printed line lies exactly along the edge."""
-    import shapely
-
-    rings = [np.asarray(r.coords) for g in shapely.get_parts(poly) for r in [g.exterior, *g.interiors]]
     out = []
-    for ring in rings:
+    for ring in _rings(poly):
         q = even_points(ring, d, phase)
         if len(q) < 2:
             continue
@@ -44,11 +48,8 @@ def edge_rings(fld, poly, d, max_angle, step):
     round within max_angle (breaks shorter than a line width, at outline corners, bridged): there
     the line next to the outline is the inset ring itself, where a streamline would drift off an
     outline that is not quite a streamline (a pixel outline)."""
-    import shapely
-
-    rings = [np.asarray(r.coords) for g in shapely.get_parts(poly) for r in [g.exterior, *g.interiors]]
     out = []
-    for ring in rings:
+    for ring in _rings(poly):
         q = resample(ring, step)
         if len(q) < 4:
             continue

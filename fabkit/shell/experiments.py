@@ -145,12 +145,16 @@ def _solve(pred, lam, mu, X0, extra, ramp: Ramp):
     )
 
 
+def _sphere_terms(contact, X, sphere):
+    """(nodes, energy, gradient, Hessian) of the penalty of `sphere`, one of contact's obstacles, at X."""
+    k = next(i for i, o in enumerate(contact.obstacles) if o is sphere)
+    return contact._obstacle_terms(X)[k]
+
+
 def _reaction(pred, setup: _Setup, X) -> float:
     """Force along the ramp direction that holds the moved item where it is (N)."""
     if setup.sphere is not None:
-        c = setup.extra.contact
-        k = next(i for i, o in enumerate(c.obstacles) if o is setup.sphere)
-        g = c._obstacle_terms(X)[k][2].sum(axis=0)
+        g = _sphere_terms(setup.extra.contact, X, setup.sphere)[2].sum(axis=0)
         return float(-g @ setup.direction)
     _, gs = en.gradient(pred.result.model, pred.result.target, X)
     _, gx = setup.extra.gradient(X)
@@ -176,8 +180,7 @@ def _contacts(setup: _Setup, X) -> int:
     if c is None:
         return 0
     if setup.sphere is not None:
-        k = next(i for i, o in enumerate(c.obstacles) if o is setup.sphere)
-        return int(len(c._obstacle_terms(X)[k][0]))
+        return int(len(_sphere_terms(c, X, setup.sphere)[0]))
     rep = c.report(X)
     return int(len(rep.pairs) + np.count_nonzero(np.linalg.norm(rep.forces, axis=1)))
 
@@ -283,8 +286,7 @@ def pressing_force(contact, X, sphere) -> float:
     """Sum of the magnitudes of the contact forces between the sheet and `sphere` (one of contact's
     obstacles) at X (N): the normal load a Coulomb friction of coefficient mu would turn into at most
     mu times as much tangential hold."""
-    k = next(i for i, o in enumerate(contact.obstacles) if o is sphere)
-    g = contact._obstacle_terms(X)[k][2]
+    g = _sphere_terms(contact, X, sphere)[2]
     return float(np.linalg.norm(g, axis=1).sum())
 
 

@@ -154,8 +154,7 @@ def _schedule_progress(progress, j: int, n: int):
 
 def _chunks(values, n: int):
     """A flat list of numbers as consecutive items of n numbers (several planes, spheres, forces, pins)."""
-    v = np.asarray(values, float)
-    return v.reshape(-1, n) if len(v) else np.zeros((0, n))
+    return np.asarray(values, float).reshape(-1, n)
 
 
 def _obstacles(a: Actions) -> list:
@@ -185,11 +184,10 @@ def _nodal_forces(a: Actions, m, t: float):
 
 
 def _pins(a: Actions, m):
+    from fabkit.shell.experiments import region
+
     pinned = None
-    for x, y, r in _chunks(a.pin, 3):
-        disc = np.hypot(*(m.points - (x, y)).T) <= r
-        if not np.any(disc):
-            raise ParameterError("pin", f"no node within {r:g} mm of ({x:g}, {y:g})")
+    for disc in (region(m.points, xyr, "pin") for xyr in _chunks(a.pin, 3)):
         pinned = disc if pinned is None else pinned | disc
     return pinned
 

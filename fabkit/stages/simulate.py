@@ -374,10 +374,8 @@ def _held_weight(ctx: Run, st: Settings, pred, curve) -> dict:
     return out
 
 
-def _contact_summary(pred) -> dict | None:
+def _contact_summary(pred) -> dict:
     c = pred.contact
-    if c is None:
-        return None
     return {
         "pairs": int(len(c.pairs)),
         "min_distance": float(c.gaps.min()) if len(c.gaps) else None,

@@ -26,7 +26,7 @@ from fabkit.lce import slicer  # noqa: E402
 from fabkit.lce.slicer import placement, raster, seeding  # noqa: E402
 
 LAYERS = 4
-TARGET = {"S+": 1.0, "S-": 1.0, "A+": 1.0, "A-": 1.0, "gripper": 3.0}  # s per layer (issue 12)
+TARGET = {"S+": 1.0, "S-": 1.0, "A+": 1.0, "A-": 1.0, "gripper": 3.0}  # s per layer
 
 
 class Clock:

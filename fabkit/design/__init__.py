@@ -1,4 +1,4 @@
-"""Inverse design (issue 13): from a target fold line or curvature to the pieces that make it.
+"""Inverse design: from a target fold line or curvature to the pieces that make it.
 
 targets   -- the target line: arc length samples, curvature, torsion and points
 isometric -- kappa_g_i(l) = kappa(l) cos(alpha_i) at a given fold angle, and the ruling-validity widths

@@ -50,6 +50,9 @@ class Model:
     edges: np.ndarray  # (T, 3, 2) reference edge vectors v1-v0, v2-v1, v0-v2
     edge_psi: np.ndarray  # (T, 3, nq) director angle at the Gauss points of each edge
     scatter: object = None  # sparse sum of element gradient rows onto the nodes (made on first use)
+    # stimulus of the top face (+z on the flat sheet, the side of the normal) minus the bottom face's, as
+    # a fraction of the mid-surface's: the faces' stretches are 1 + (1 +- g / 2)(lambda - 1)
+    actuation_gradient: float = 0.0
 
 
 @dataclass
@@ -60,6 +63,7 @@ class Target:
     cs: float  # mu t / 2
     cb: float  # mu t^3 / 12
     M: np.ndarray  # (T, 3, 3) bending quadratic form in (b11, b12, b22), incl. area
+    bb: np.ndarray | None = None  # (T, 3) natural curvature bbar (b11, b12, b22), None = flat (bbar = 0)
 
 
 def triangle_director(points, tri, angle) -> np.ndarray:
@@ -207,7 +211,46 @@ def target(model: Model, lam_par: float, lam_perp: float, thickness: float, mu: 
     lengths (Regge calculus). A per-triangle metric from an averaged director would give two
     different lengths to a shared edge, an O(h |grad psi| (lperp^2 - lpar^2)) incompatibility that
     the sheet can only take up by straining; edge lengths leave only the O(h^2) angle defects at
-    nodes that a flat (K = 0) target does not have."""
+    nodes that a flat (K = 0) target does not have.
+
+    With model.actuation_gradient g != 0 the stimulus varies linearly through the thickness, so the
+    target metric does too, abar(z) = abar + z abar'; a shell's metric at height z along the normal is
+    a - 2 z b + O(z^2), so the natural curvature is bbar = -abar' / 2 = -(abar(t/2) - abar(-t/2)) / (2 t)
+    (exact for the quadratic abar(z) of stretches linear in z), each face's metric discretised as above.
+    For the LCE metric, bbar = -(l_par l_par' n n + l_perp l_perp' n_perp n_perp): a strip curls at
+    -l'/l along each principal direction, towards the face that shrinks more."""
+    ab, det = _edge_metric(model, lam_par, lam_perp)
+    ai = (
+        np.stack([np.stack([ab[:, 1, 1], -ab[:, 0, 1]], -1), np.stack([-ab[:, 1, 0], ab[:, 0, 0]], -1)], -2)
+        / det[:, None, None]
+    )
+    aw = model.area * np.sqrt(det)
+    cs, cb = 0.5 * mu * thickness, mu * thickness**3 / 12.0
+    # b = sum_c beta_c B_c with B = E11, E12 + E21, E22; tr(X^2) = beta^T K beta, tr X = m . beta
+    B = np.zeros((3, 2, 2))
+    B[0, 0, 0] = 1
+    B[1, 0, 1] = B[1, 1, 0] = 1
+    B[2, 1, 1] = 1
+    AB = np.einsum("tij,cjk->tcik", ai, B)
+    K = np.einsum("tcij,tdji->tcd", AB, AB)
+    mv = np.einsum("tcii->tc", AB)
+    M = (aw * cb)[:, None, None] * (K + mv[:, :, None] * mv[:, None, :])
+    return Target(ai, det, aw, cs, cb, M, _natural_curvature(model, lam_par, lam_perp, thickness))
+
+
+def _natural_curvature(model: Model, lam_par: float, lam_perp: float, thickness: float):
+    """bbar (T, 3) as (b11, b12, b22) from the faces' metrics (see `target`), or None without a gradient."""
+    g = float(model.actuation_gradient)
+    if g == 0.0:
+        return None
+    top, _ = _edge_metric(model, 1 + (1 + g / 2) * (lam_par - 1), 1 + (1 + g / 2) * (lam_perp - 1))
+    bottom, _ = _edge_metric(model, 1 + (1 - g / 2) * (lam_par - 1), 1 + (1 - g / 2) * (lam_perp - 1))
+    bb = -(top - bottom) / (2.0 * thickness)
+    return np.stack([bb[:, 0, 0], bb[:, 0, 1], bb[:, 1, 1]], axis=1)
+
+
+def _edge_metric(model: Model, lam_par: float, lam_perp: float):
+    """The per-triangle metric abar (T, 2, 2) reproducing the edges' quadrature lengths, and det abar."""
     E = model.edges
     th = np.arctan2(E[..., 1], E[..., 0])
     dpsi = th[..., None] - model.edge_psi
@@ -224,22 +267,7 @@ def target(model: Model, lam_par: float, lam_perp: float, thickness: float, mu: 
         m = np.stack([-sn_, cs_], 1)
         ab[bad] = lam_par**2 * n[:, :, None] * n[:, None, :] + lam_perp**2 * m[:, :, None] * m[:, None, :]
         det[bad] = (lam_par * lam_perp) ** 2
-    ai = (
-        np.stack([np.stack([ab[:, 1, 1], -ab[:, 0, 1]], -1), np.stack([-ab[:, 1, 0], ab[:, 0, 0]], -1)], -2)
-        / det[:, None, None]
-    )
-    aw = model.area * np.sqrt(det)
-    cs, cb = 0.5 * mu * thickness, mu * thickness**3 / 12.0
-    # b = sum_c beta_c B_c with B = E11, E12 + E21, E22; tr(X^2) = beta^T K beta, tr X = m . beta
-    B = np.zeros((3, 2, 2))
-    B[0, 0, 0] = 1
-    B[1, 0, 1] = B[1, 1, 0] = 1
-    B[2, 1, 1] = 1
-    AB = np.einsum("tij,cjk->tcik", ai, B)
-    K = np.einsum("tcij,tdji->tcd", AB, AB)
-    mv = np.einsum("tcii->tc", AB)
-    M = (aw * cb)[:, None, None] * (K + mv[:, :, None] * mv[:, None, :])
-    return Target(ai, det, aw, cs, cb, M)
+    return ab, det
 
 
 # ---------------------------------------------------------------------------------------------
@@ -306,6 +334,11 @@ def bend_terms(model: Model, X: np.ndarray):
     return r, N, nN, n, beta
 
 
+def _relative(tg: Target, beta: np.ndarray) -> np.ndarray:
+    """beta - bbar: the curvature the bend energy penalises."""
+    return beta if tg.bb is None else beta - tg.bb
+
+
 def energy(model: Model, tg: Target, X: np.ndarray) -> float:
     """Total energy; +inf if a triangle is inverted or degenerate."""
     st = stretch(model, tg, X)
@@ -315,7 +348,8 @@ def energy(model: Model, tg: Target, X: np.ndarray) -> float:
     _, _, nN, _, beta = bend_terms(model, X)
     if not np.all(nN > 0):
         return np.inf
-    Eb = np.sum(beta * np.matmul(tg.M, beta[:, :, None])[..., 0])
+    db = _relative(tg, beta)
+    Eb = np.sum(db * np.matmul(tg.M, db[:, :, None])[..., 0])
     return float(Es + Eb)
 
 
@@ -324,7 +358,8 @@ def energy_parts(model: Model, tg: Target, X: np.ndarray):
     st = stretch(model, tg, X)
     ws = tg.cs * st.w
     _, _, _, _, beta = bend_terms(model, X)
-    wb = np.einsum("tc,tcd,td->t", beta, tg.M, beta) / tg.aw
+    db = _relative(tg, beta)
+    wb = np.einsum("tc,tcd,td->t", db, tg.M, db) / tg.aw
     return ws, wb, st.a, beta
 
 
@@ -340,7 +375,8 @@ def gradient(model: Model, tg: Target, X: np.ndarray):
     r, N, nN, n, beta = bend_terms(model, X)
     if not np.all(nN > 0):
         return np.inf, None
-    Mb = np.matmul(tg.M, beta[:, :, None])[..., 0]
+    db = _relative(tg, beta)
+    Mb = np.matmul(tg.M, db[:, :, None])[..., 0]
     P = (np.eye(3) - n[:, :, None] * n[:, None, :]) / nN[:, None, None]
     wx, wy, wq = model.W[:, 0], model.W[:, 1], model.W[:, 2:]
     # d(beta . m)/dx_k = (sum_c m_c w_ck) n + dN_k^T P q_m, with q_m = sum_c m_c q_c
@@ -353,7 +389,7 @@ def gradient(model: Model, tg: Target, X: np.ndarray):
         + wx[:, :, None] * np.cross(r[:, 1], v)[:, None, :]
         - wy[:, :, None] * np.cross(r[:, 0], v)[:, None, :]
     )
-    return float(Es + np.einsum("tc,tc->", beta, Mb)), _nodal(model, gs, gb)
+    return float(Es + np.einsum("tc,tc->", db, Mb)), _nodal(model, gs, gb)
 
 
 def _nodal(model: Model, gs: np.ndarray, gb: np.ndarray) -> np.ndarray:
@@ -412,8 +448,9 @@ def derivatives(model: Model, tg: Target, X: np.ndarray, exact: bool = True, hal
     r, N, nN, n, beta = bend_terms(model, X)
     W = model.W
     wx, wy, wq = W[:, 0], W[:, 1], W[:, 2:]
-    Mb = np.einsum("tcd,td->tc", tg.M, beta)
-    Eb = float(np.einsum("tc,tc->", beta, Mb))
+    db = _relative(tg, beta)
+    Mb = np.einsum("tcd,td->tc", tg.M, db)
+    Eb = float(np.einsum("tc,tc->", db, Mb))
     P = (np.eye(3) - n[:, :, None] * n[:, None, :]) / nN[:, None, None]
     dN = wx[:, :, None, None] * (-_skew(r[:, 1]))[:, None] + wy[:, :, None, None] * _skew(r[:, 0])[:, None]
     dn = np.matmul(P[:, None], dN)  # (T, 6, 3 n-comp, 3 x-comp)

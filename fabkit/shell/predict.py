@@ -95,20 +95,24 @@ def predict(
     step_tol: float = 1e-1,
     schedules=(),
     actions: Actions | None = None,
+    actuation_gradient: float = 0.0,
     progress=None,
 ) -> Prediction:
     """Actuated shape of a DirectorField (lambdas, thickness t in mm, shear modulus mu in MPa).
 
     thickness_scaling 'incompressible' uses t / (lam_par lam_perp) (volume conserved on actuation);
     'none' takes t as the actuated thickness, as the fold theory does. schedules: load-step counts
-    to try (default (load_steps,)); the converged result of lowest energy is kept. progress(msg), when
-    given, is told the mesh size and each Newton iteration of each schedule."""
+    to try (default (load_steps,)); the converged result of lowest energy is kept. actuation_gradient:
+    stimulus of the top face (+z) minus the bottom's, as a fraction of the mid-surface's (which takes the
+    lambdas): a natural curvature bbar (energy.target), so the sheet curls towards the face that shrinks
+    more. progress(msg), when given, is told the mesh size and each Newton iteration of each schedule."""
     if not (0 < abs(perturbation) <= 1):
         raise ParameterError(
             "perturbation",
             f"got {perturbation!r}; allowed 0 < |p| <= 1 (the flat sheet is a "
             "saddle: a nonzero signed start amplitude picks the up or down branch)",
         )
+    _check_gradient(actuation_gradient, lam_par, lam_perp)
     t = float(thickness) / (lam_par * lam_perp) if thickness_scaling == "incompressible" else float(thickness)
     m = meshmod.triangulate(
         field.domain, mesh_size, field.interfaces, interface_size=interface_size, edge_size=edge_size
@@ -116,6 +120,7 @@ def predict(
     if progress is not None:
         progress(f"meshed: {len(m.triangles)} triangles, {len(m.points)} nodes")
     model = en.build_model(m.points, m.triangles, field.angle)
+    model.actuation_gradient = float(actuation_gradient)
     extra = _external(actions, m, t, mu, min(lam_par, lam_perp, 1.0)) if actions and actions.any else None
     # thin sheets with folds are multistable (the fold line can roll up more or less): each load
     # schedule is one deterministic continuation path; the lowest-energy converged end state wins
@@ -143,6 +148,15 @@ def predict(
     fields = en.cell_fields(model, res.target, res.X)
     report = extra.contact.report(res.X) if extra is not None and extra.contact is not None else None
     return Prediction(m, res, fields, _measure_folds(field, m, res), t, report, extra)
+
+
+def _check_gradient(g: float, lam_par: float, lam_perp: float) -> None:
+    """Both faces' stretches 1 + (1 +- g / 2)(lambda - 1) must stay positive."""
+    face = 1 + (1 + abs(g) / 2) * (np.array([lam_par, lam_perp]) - 1)
+    if not (np.isfinite(g) and np.all(face > 0)):
+        raise ParameterError(
+            "actuation_gradient", f"got {g!r}; a face's stretch 1 + (1 + |g|/2)(lambda - 1) must stay > 0"
+        )
 
 
 def _schedule_progress(progress, j: int, n: int):

@@ -77,30 +77,36 @@ class DistanceRaster:
 
     def sample_with_gradient(self, p):
         """(sample(p), gradient(p)) from one interpolation of the five stencil points."""
-        e, n = 0.5 * self.h, len(p)
-        x, y = p[:, 0], p[:, 1]
+        D, gx, gy = self.sample_with_gradient_xy(p[:, 0], p[:, 1])
+        return D, np.column_stack([gx, gy])
+
+    def sample_with_gradient_xy(self, x, y):
+        """(sample, gradient x, gradient y) at the points (x, y), central differences of the
+        bilinear distance over half a cell, from one interpolation of the five stencil points."""
+        e, n = 0.5 * self.h, len(x)
         s = self.sample_xy(np.concatenate([x, x + e, x - e, x, x]), np.concatenate([y, y, y, y + e, y - e]))
-        gx = s[n : 2 * n] - s[2 * n : 3 * n]
-        gy = s[3 * n : 4 * n] - s[4 * n :]
-        return s[:n], np.column_stack([gx, gy]) / (2 * e)
+        w = 2 * e
+        return s[:n], (s[n : 2 * n] - s[2 * n : 3 * n]) / w, (s[3 * n : 4 * n] - s[4 * n :]) / w
 
     def steerer(self, target, gain, max_turn):
         """Turn steps toward the distance `target` from the nearest accepted path: by
         clip(gain (target - D) / target, +-max_turn) away from it, only where the nearest path
-        lies to the side (not ahead) and within the cutoff."""
+        lies to the side (not ahead) and within the cutoff. The steerer takes and returns x and y
+        components: steer(x, y, dx, dy) -> (dx, dy)."""
         near = 0.98 * self.cutoff
 
-        def steer(q, dq):
-            D, g = self.sample_with_gradient(q)
-            L = np.maximum(np.sqrt(dq[:, 0] * dq[:, 0] + dq[:, 1] * dq[:, 1]), 1e-300)[:, None]
-            t = dq / L
-            gt = g * t
-            gp = g - ((gt[:, 0] + gt[:, 1]) + 0.0)[:, None] * t  # + 0.0: the signed zeros of np.sum
-            gn = np.sqrt(gp[:, 0] * gp[:, 0] + gp[:, 1] * gp[:, 1])
+        def steer(x, y, dx, dy):
+            D, gx, gy = self.sample_with_gradient_xy(x, y)
+            L = np.maximum(np.sqrt(dx * dx + dy * dy), 1e-300)
+            tx, ty = dx / L, dy / L
+            along = (gx * tx + gy * ty) + 0.0  # + 0.0: the signed zeros of np.sum
+            px, py = gx - along * tx, gy - along * ty
+            gn = np.sqrt(px * px + py * py)
             a = np.minimum(np.maximum(gain * (target - D) / target, -max_turn), max_turn)
             a[~((D < near) & (gn > 0.5))] = 0.0
-            side = gp / np.maximum(gn, 1e-300)[:, None]
-            return (np.cos(a)[:, None] * t + np.sin(a)[:, None] * side) * L
+            gn = np.maximum(gn, 1e-300)
+            ca, sa = np.cos(a), np.sin(a)
+            return (ca * tx + sa * (px / gn)) * L, (ca * ty + sa * (py / gn)) * L
 
         return steer
 

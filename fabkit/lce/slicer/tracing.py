@@ -17,21 +17,28 @@ def inside(poly, p):
     return shapely.contains_xy(poly, p[:, 0], p[:, 1])
 
 
-def _aligned(field, p, ref):
-    """Director at p with the sign that continues `ref` (headless field -> oriented step)."""
-    n = field.director(p[:, 0], p[:, 1])
-    back = n[:, 0] * ref[:, 0] + n[:, 1] * ref[:, 1] < 0
-    return np.negative(n, out=n, where=back[:, None])
+def _aligned(field, x, y, rx, ry):
+    """Director (x and y components) at the points (x, y) with the sign that continues (rx, ry)
+    (headless field -> oriented step)."""
+    psi = field.angle(x, y)
+    c, s = np.cos(psi), np.sin(psi)
+    back = c * rx + s * ry < 0
+    np.negative(c, out=c, where=back)
+    np.negative(s, out=s, where=back)
+    return c, s
 
 
-def _rk4(field, q, tq, h):
-    """One RK4 step of length h from q, continuing the directions tq; returns (step, k1, k4)."""
+def _rk4(field, x, y, tx, ty, h):
+    """One RK4 step of length h from (x, y), continuing the directions (tx, ty); returns
+    (step x, step y, k1, k4), each k an (x, y) pair. Component arrays: the same arithmetic as on
+    (n, 2) arrays, at half the calls."""
     half = 0.5 * h
-    k1 = _aligned(field, q, tq)
-    k2 = _aligned(field, q + half * k1, k1)
-    k3 = _aligned(field, q + half * k2, k2)
-    k4 = _aligned(field, q + h * k3, k3)
-    return h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4), k1, k4
+    c1, s1 = _aligned(field, x, y, tx, ty)
+    c2, s2 = _aligned(field, x + half * c1, y + half * s1, c1, s1)
+    c3, s3 = _aligned(field, x + half * c2, y + half * s2, c2, s2)
+    c4, s4 = _aligned(field, x + h * c3, y + h * s3, c3, s3)
+    w = h / 6.0
+    return w * (c1 + 2 * c2 + 2 * c3 + c4), w * (s1 + 2 * s2 + 2 * s3 + s4), (c1, s1), (c4, s4)
 
 
 def _onto_outline(poly, a, k1, h):
@@ -52,7 +59,8 @@ def _norm(v):
 
 
 class _Lanes:
-    """The running lanes: lane index, position, direction, length travelled and seed (compact)."""
+    """The running lanes: lane index, position (x, y and the (n, 2) points), direction (tx, ty),
+    length travelled and seed (compact)."""
 
     def __init__(self, seeds, n0, running):
         m = len(seeds)
@@ -60,52 +68,65 @@ class _Lanes:
         self.m = m
         self.lane = lane
         self.p = np.vstack([seeds, seeds])[lane]
-        self.t = np.vstack([n0, -n0])[lane]
+        t = np.vstack([n0, -n0])[lane]
+        self.x, self.y, self.tx, self.ty = self.p[:, 0], self.p[:, 1], t[:, 0], t[:, 1]
         self.travelled = np.zeros(len(lane))
         self.seed = seeds[lane % m]
         self.stopped = np.zeros(2 * m, bool)  # lanes ended by their partner closing the loop
 
-    def advance(self, qn, tn, moved, stop):
-        """Move to qn, tn and drop the lanes that stop here or whose partner closed an orbit."""
+    def advance(self, qn, tx, ty, moved, stop):
+        """Move to qn in the directions (tx, ty) and drop the lanes that stop here or whose partner
+        closed an orbit."""
         keep = ~(stop | self.stopped[self.lane])
-        self.lane = self.lane[keep]
-        self.p = qn[keep]
-        self.t = tn[keep]
-        self.travelled = self.travelled[keep] + moved[keep]
-        self.seed = self.seed[keep]
+        if keep.all():
+            self.p, self.tx, self.ty, self.travelled = qn, tx, ty, self.travelled + moved
+        else:
+            self.lane = self.lane[keep]
+            self.p, self.tx, self.ty = qn[keep], tx[keep], ty[keep]
+            self.travelled = self.travelled[keep] + moved[keep]
+            self.seed = self.seed[keep]
+        self.x, self.y = self.p[:, 0], self.p[:, 1]
+
+
+def _finite_or(a, b):
+    return np.where(np.isfinite(a), a, b)
 
 
 def _step(field, poly, lanes, h, steer, halt):
-    """One RK4 step of every running lane: (new points, new directions, length moved, stop mask)."""
-    q = lanes.p
-    dq, k1, k4 = _rk4(field, q, lanes.t, h)
+    """One RK4 step of every running lane: (new points, new directions x and y, length moved, stop
+    mask)."""
+    x, y = lanes.x, lanes.y
+    dx, dy, (c1, s1), (c4, s4) = _rk4(field, x, y, lanes.tx, lanes.ty, h)
     if steer is not None:
-        dq = steer(q, dq)
-    qn = q + dq
-    ok = np.isfinite(qn[:, 0]) & np.isfinite(qn[:, 1])
+        dx, dy = steer(x, y, dx, dy)
+    xn, yn = x + dx, y + dy
+    qn = np.column_stack([xn, yn])
+    ok = np.isfinite(xn) & np.isfinite(yn)
     ok[ok] = inside(poly, qn[ok])
     # leaving (or undefined outside): end on the outline along the Euler direction
     out = ~ok
-    if np.any(out):
-        qn[out] = _onto_outline(poly, q[out], k1[out], h)
-    moved = _norm(qn - q)
+    if out.any():
+        qn[out] = _onto_outline(poly, lanes.p[out], np.column_stack([c1, s1])[out], h)
+        xn, yn = qn[:, 0], qn[:, 1]
+    ex, ey = xn - x, yn - y
+    moved = np.sqrt(ex * ex + ey * ey)
     travelled = lanes.travelled + moved
     stop = out | (moved < 1e-3 * h)
     if halt is not None:
         stop |= halt(qn)
     # closed orbit: back at the seed after a real excursion (the forward lane keeps the loop)
     back = (travelled > 8 * h) & (_norm(qn - lanes.seed) < 0.6 * h)
-    if np.any(back):
+    if back.any():
         qn[back] = lanes.seed[back]
         lanes.stopped[(lanes.lane[back] + lanes.m) % (2 * lanes.m)] = True
         stop |= back
-    return qn, np.where(np.isfinite(k4), k4, k1), moved, stop
+    return qn, _finite_or(c4, c1), _finite_or(s4, s1), moved, stop
 
 
 def trace(field, poly, seeds, step, max_length, steer=None, halt=None, untraced=None):
     """Streamlines through `seeds` (m, 2), both ways, until they leave `poly` (prepared shapely
     polygon), stall or close on themselves. Returns (list of (n, 2) arrays, seed index in each).
-    `steer(points, step_vectors) -> step_vectors` may turn each step (spacing control);
+    `steer(x, y, dx, dy) -> (dx, dy)` may turn each step (x, y: points; dx, dy: steps; spacing control);
     `halt(points) -> bool mask` ends a lane after the step that reaches a True point; the seeds
     where the mask `untraced` is True are not traced (their path is the seed alone)."""
     seeds = np.asarray(seeds, float).reshape(-1, 2)
@@ -122,10 +143,10 @@ def trace(field, poly, seeds, step, max_length, steer=None, halt=None, untraced=
     for _ in range(int(math.ceil(max_length / step)) + 2):
         if len(lanes.lane) == 0:
             break
-        qn, tn, moved, stop = _step(field, poly, lanes, step, steer, halt)
+        qn, tx, ty, moved, stop = _step(field, poly, lanes, step, steer, halt)
         hist_lane.append(lanes.lane)
         hist_pt.append(qn)
-        lanes.advance(qn, tn, moved, stop)
+        lanes.advance(qn, tx, ty, moved, stop)
     return _by_seed(hist_lane, hist_pt, seeds)
 
 

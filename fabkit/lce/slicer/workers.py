@@ -1,0 +1,98 @@
+"""Independent slices (method candidates, staggered layers) in forked worker processes.
+
+The field is handed to the workers by fork (its angle is often a closure, which cannot be pickled);
+only the job arguments and results travel through pipes. Anything that keeps the pool from working
+(no fork, one core, already inside a worker process, a worker that dies, a result that does not
+pickle, an error in a job) falls back to running the jobs in this process, so the results never
+depend on the path taken. Ctrl-C and SIGTERM reach the parent, which stops the workers before it
+unwinds (the workers ignore Ctrl-C and die on SIGTERM; they write no files)."""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+
+MIN_SECONDS = 0.3  # a job shorter than this (judged by one run of it) is not worth a fork
+
+_FIELD = None  # the field of the running pool, inherited by its workers at fork
+
+
+def cores() -> int:
+    """Cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def _usable(workers: int, jobs: int) -> bool:
+    return (
+        workers > 1
+        and jobs > 1
+        and cores() > 1
+        and multiprocessing.parent_process() is None  # a worker of another pool: no second level
+        and "fork" in multiprocessing.get_all_start_methods()
+    )
+
+
+def _init_worker(fld) -> None:
+    global _FIELD
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _FIELD = fld
+
+
+def _call(fn, args):
+    return fn(_FIELD, *args)
+
+
+class Pool:
+    """Runs fn(fld, *args) for lists of argument tuples, in up to `workers` forked processes when
+    that is possible and worth it, else here; the processes are started at the first parallel map
+    and stopped by close() (use as a context manager)."""
+
+    def __init__(self, fld, workers: int):
+        self.fld, self.workers, self._pool = fld, workers, None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, exc, tb):
+        self.close(kill=exc is not None)
+
+    def map(self, fn, jobs, seconds=None):
+        """[fn(fld, *a) for a in jobs], in order. `seconds`: how long one such job took (None: unknown,
+        assumed worth a fork); shorter than MIN_SECONDS runs here."""
+        jobs = list(jobs)
+        small = seconds is not None and seconds < MIN_SECONDS
+        if small or not _usable(self.workers, len(jobs)):
+            return [fn(self.fld, *a) for a in jobs]
+        try:
+            pool = self._start(len(jobs))
+            return [f.result() for f in [pool.submit(_call, fn, a) for a in jobs]]
+        except Exception:  # noqa: BLE001 -- any failure: the same jobs here (a real error recurs here)
+            self.close(kill=True)
+            self.workers = 1
+            return [fn(self.fld, *a) for a in jobs]
+
+    def _start(self, jobs: int):
+        from concurrent.futures import ProcessPoolExecutor
+
+        if self._pool is None:
+            ctx = multiprocessing.get_context("fork")
+            n = min(self.workers, cores(), jobs)
+            self._pool = ProcessPoolExecutor(
+                n, mp_context=ctx, initializer=_init_worker, initargs=(self.fld,)
+            )
+        return self._pool
+
+    def close(self, kill: bool = False) -> None:
+        """Stop the workers (at once when `kill`: an error or a signal is unwinding)."""
+        pool, self._pool = self._pool, None
+        if pool is None:
+            return
+        if kill:
+            for proc in list((getattr(pool, "_processes", None) or {}).values()):
+                proc.terminate()
+        pool.shutdown(wait=True, cancel_futures=True)

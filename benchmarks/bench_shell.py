@@ -187,6 +187,45 @@ def contact(quick):
         print(f"{name:14s} " + " ".join(f"{x!s:>9s}" for x in row))
 
 
+def gradient(quick):
+    print(
+        "\n## Actuation gradient through the thickness (g: top-face stimulus minus bottom's, over the mid's):"
+        " a free strip (director along it) curls at the natural curvature, -l'/l along each direction,"
+        " l' = g (l - 1) / t"
+    )
+    from shapely.geometry import box
+
+    from fabkit.lce.field import DirectorField
+
+    head = ("lambdas", "g", "L x w mm", "w^2 k/t", "h mm", "tris", "kappa sim", "closed form", "err", "limit")
+    print(" ".join(f"{x:>11s}" for x in head))
+    t = 0.2
+    cases = [((0.8, 1.0), 0.2, 10.0, 2.0, h) for h in ((1.0,) if quick else (1.0, 0.5, 0.25))]
+    cases += [((0.8, 1.0), -0.2, 10.0, 2.0, 1.0)]
+    if not quick:  # both directions actuated: a narrow strip takes both, a wide one a cylinder (plate)
+        cases += [(THERMAL, 0.1, 12.0, 0.6, 0.15), (THERMAL, 0.1, 12.0, 6.0, 0.5)]
+    for lam, g, length, w, h in cases:
+        f = DirectorField(box(0, 0, length, w), lambda x, y: np.zeros(np.broadcast(x, y).shape))
+        p = predict(f, *lam, t, 1.0, mesh_size=h, actuation_gradient=g)
+        P, X = p.mesh.points, p.result.X
+        centre, R, _, _ = measure.fit_circle(X[np.abs(P[:, 1] - w / 2) < 0.3 * h + 0.05])
+        k1, k2 = (-g * (v - 1) / (t * v) for v in lam)
+        narrow = w * w * abs(k1) / t < 10
+        # a wide strip bends into a cylinder along the director: kappa = k1 + nu k2 with nu = 1/2
+        closed, limit = (k1, "narrow") if narrow else (k1 + k2 / 2, "plate")
+        limit = "exact" if k2 == 0 else limit
+        kappa = np.sign(centre[2] - X[:, 2].mean()) / R  # > 0: curls towards the top face
+        row = (f"{lam[0]:g}/{lam[1]:g}", f"{g:+g}", f"{length:g} x {w:g}", f"{w * w * abs(k1) / t:.3g}")
+        row += (f"{h:g}", str(len(p.mesh.triangles)), f"{kappa:.4f}", f"{closed:.4f}")
+        row += (f"{kappa / closed - 1:+.2%}", limit)
+        print(" ".join(f"{x:>11s}" for x in row))
+    print(
+        "(exact: l_perp = 1, no natural curvature across, a cylinder of k1 = -l_par'/l_par costs nothing;"
+        " narrow: the strip takes k1 along and k2 = -l_perp'/l_perp across (little stretch); plate: a wide"
+        " strip is a cylinder of k1 + k2 / 2 (nu = 1/2); kappa > 0: curls towards the top face)"
+    )
+
+
 def tensile_classes(quick):
     print(
         "\n## Tensile tests of the four classes (LCE strips w = 5 mm, L = 10 mm, toluene, t = 0.4,"
@@ -370,6 +409,7 @@ def main(argv=None):
             "strips",
             "thickness",
             "convergence",
+            "gradient",
             "tensile_classes",
             "resting",
             "holding",
@@ -377,7 +417,8 @@ def main(argv=None):
     )
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
-    parts = (speed, contact, cones, strips, thickness, convergence, tensile_classes, resting, holding)
+    parts = (speed, contact, cones, strips, thickness, convergence, gradient, tensile_classes, resting)
+    parts += (holding,)
     for part in parts:
         if a.only in (None, part.__name__):
             part(a.quick)

@@ -1,7 +1,8 @@
 """Active-shell energy of an LCE sheet on linear triangles: stretch + bend against a programmed metric.
 
 Target metric (reference coordinates): abar = l_par^2 n n + l_perp^2 n_perp n_perp, bbar = 0 (flat
-target curvature), thickness t, shear modulus mu. It is discretised edge by edge (see `target`): each
+target curvature; with a through-thickness actuation gradient bbar = -abar'/2, see `target`), thickness t,
+shear modulus mu. It is discretised edge by edge (see `target`): each
 edge's target length is the quadrature of the continuous metric along it, and each triangle carries
 the constant metric with those three lengths, so neighbouring triangles agree on their shared edge.
 The director per triangle (headless Q-tensor average) is kept for output and as a fallback.
@@ -11,7 +12,7 @@ Stretch (incompressible neo-Hookean sheet, plane stress with the thickness elimi
 a = F^T F the deformed metric of the triangle. For small strain e (in the abar frame) this is
 2 mu t (e1^2 + e2^2 + e1 e2), i.e. Young's modulus 3 mu, Y = 3 mu t, as in the paper's ridge theory.
 Bend (Koiter form for nu = 1/2, incompressible): W_b = (mu t^3 / 12) (tr(X^2) + tr(X)^2) with
-X = abar^-1 b; a cylinder of curvature k costs (D/2) k^2 with D = mu t^3 / 3.
+X = abar^-1 (b - bbar); a cylinder of curvature k costs (D/2) k^2 with D = mu t^3 / 3 (bbar = 0).
 Both are integrated over the target area sqrt(det abar) dA_ref.
 
 Discrete curvature: for each triangle a quadratic r(x, y) is interpolated through six nodes -- its

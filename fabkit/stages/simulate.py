@@ -110,6 +110,14 @@ class Settings:
         doc="signed out-of-plane start amplitude, fraction of the domain diagonal (sign picks up/down)",
     )
     max_newton: int = setting(200, lo=1, hi=10000, doc="Newton iterations per load step")
+    actuation_gradient: float = setting(
+        0.0,
+        lo=-1,
+        hi=1,
+        doc="stimulus of the top face (+z) minus the bottom face's, as a fraction of the mid-surface's "
+        "(which takes the material's stretches), e.g. a sheet heated from one side: a natural curvature, "
+        "so the sheet curls towards the face that shrinks more (0 = uniform through the thickness)",
+    )
     thickness_scaling: str = setting(
         "none",
         choices=("none", "incompressible"),
@@ -218,6 +226,7 @@ def run(ctx: Run, settings: Settings) -> StageResult:
             thickness_scaling=st.thickness_scaling,
             schedules=tuple(st.schedules),
             actions=_actions(st),
+            actuation_gradient=st.actuation_gradient,
             progress=prefixed(ctx.progress, "simulate"),
         )
     seconds = time.perf_counter() - t0
@@ -261,6 +270,7 @@ SHELL_KEYS = {
     "size": "simulate.mesh_size",
     "domain": "fold.lce",
     "perturbation": "simulate.perturbation",
+    "actuation_gradient": "simulate.actuation_gradient",
     "pin": "simulate.loads.pin",
     "plane": "simulate.obstacles.plane",
     "move": "simulate.ramp.move",

@@ -1,5 +1,5 @@
-"""Shell Newton solver internals: the symmetric assembly from element halves and the LDL^T factorisation
-(positive definiteness from its pivots, symbolic analysis reused while the pattern stays)."""
+"""Shell Newton solver internals: the symmetric assembly from element halves and the sparse Cholesky
+factorisation (positive definiteness from its pivots, symbolic analysis reused while the pattern stays)."""
 
 import numpy as np
 import pytest
@@ -8,7 +8,7 @@ from shell_patterns import disc
 
 from fabkit.shell import energy as en
 from fabkit.shell.mesh import triangulate
-from fabkit.shell.solver import _LDL, Assembler
+from fabkit.shell.solver import Assembler, _Cholesky
 
 
 @pytest.fixture(scope="module")
@@ -36,23 +36,26 @@ def test_symmetric_assembly_from_halves_is_the_full_hessian(hessians, exact):
     assert np.abs(Hh.toarray() - H).max() <= 1e-12 * np.abs(H).max()
 
 
-def test_ldl_solves_detects_indefinite_and_reuses_the_analysis(hessians):
+def test_cholesky_solves_detects_indefinite_and_reuses_the_analysis(hessians):
     mod, tg, X = hessians
     asm = Assembler(mod)
     _, _, Ys, Yb = en.derivatives(mod, tg, X, False, halves=True)
     H = asm.symmetric(Ys, Yb, 1e-6)
     scale = float(np.abs(H.diagonal()).max())
-    ldl = _LDL(asm.n)
+    ldl = _Cholesky(asm.n)
     f1 = ldl.factor(H, 1e-3 * scale)
     assert f1 is not None
     b = np.linspace(-1.0, 1.0, asm.n)
     A = (H + 1e-3 * scale * sp.identity(asm.n)).toarray()
     assert np.allclose(A @ f1.solve(b), b, rtol=0, atol=1e-9 * np.abs(b).max())
-    # same pattern, new values: the same solver object, refactorised
-    assert ldl.factor(2.0 * H, 1e-3 * scale) is f1
+    # same pattern, new values: the same solver object and symbolic analysis, refactorised
+    analysis = ldl.symbolic
+    assert ldl.factor(2.0 * H, 1e-3 * scale) is f1 and ldl.symbolic is analysis
     assert np.allclose(2 * H.toarray() @ f1.solve(b) + 1e-3 * scale * f1.solve(b), b, atol=1e-9)
     # indefinite (a negative shift larger than the smallest eigenvalue): no factorisation
     assert ldl.factor(H - 0.5 * scale * sp.identity(asm.n, format="csr"), 0.0) is None
+    # and after that failure the same analysis factorises a definite matrix again
+    assert ldl.factor(H, 1e-3 * scale) is f1 and np.allclose(A @ f1.solve(b), b, rtol=0, atol=1e-9)
     # a pattern without some diagonal entries still takes a shift
     D = sp.csr_matrix(np.diag(np.r_[np.zeros(3), np.ones(asm.n - 3)]))
     D.eliminate_zeros()

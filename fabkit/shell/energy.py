@@ -443,7 +443,9 @@ def derivatives(model: Model, tg: Target, X: np.ndarray, exact: bool = True, hal
         ev, evec = np.linalg.eigh(S)
         Sg = np.einsum("tik,tk,tjk->tij", evec, np.maximum(ev, 0), evec)
     Kg = 2 * np.matmul(G, np.matmul(Sg, G.transpose(0, 2, 1)))
-    Hs = Hs + (Kg[:, :, None, :, None] * np.eye(3)[None, None, :, None, :]).reshape(T, 9, 9)
+    Hs5 = Hs.reshape(T, 3, 3, 3, 3)  # (node, comp, node, comp): Kg on the equal-component blocks
+    for i in range(3):
+        Hs5[:, :, i, :, i] += Kg
 
     # bend
     r, N, nN, n, beta = bend_terms(model, X)
@@ -453,11 +455,12 @@ def derivatives(model: Model, tg: Target, X: np.ndarray, exact: bool = True, hal
     Mb = np.einsum("tcd,td->tc", tg.M, db)
     Eb = float(np.einsum("tc,tc->", db, Mb))
     P = (np.eye(3) - n[:, :, None] * n[:, None, :]) / nN[:, None, None]
-    dN = wx[:, :, None, None] * (-_skew(r[:, 1]))[:, None] + wy[:, :, None, None] * _skew(r[:, 0])[:, None]
-    dn = np.matmul(P[:, None], dN)  # (T, 6, 3 n-comp, 3 x-comp)
+    # dN/dx_k and dn/dx_k as (T, 3 n-comp, 18 = (node k, x-comp)): plain batched products
+    dN = wy[:, None, :, None] * _skew(r[:, 0])[:, :, None] - wx[:, None, :, None] * _skew(r[:, 1])[:, :, None]
+    dN = dN.reshape(T, 3, 18)
+    dn = np.matmul(P, dN)
     q = r[:, 2:]
-    Jb = wq[:, :, :, None] * n[:, None, None, :] + np.matmul(q[:, None], dn).transpose(0, 2, 1, 3)
-    Jb = Jb.reshape(T, 3, 18)
+    Jb = (wq[:, :, :, None] * n[:, None, None, :]).reshape(T, 3, 18) + np.matmul(q, dn)
     gb = 2 * np.einsum("tc,tck->tk", Mb, Jb).reshape(T, 6, 3)
     Y = _bend_hessian(Jb, tg.M, (Mb, q, n, nN, P, dN, dn, wx, wy, wq) if exact else None)
     Hb = Y if halves else Y + Y.transpose(0, 2, 1)
@@ -468,13 +471,18 @@ def derivatives(model: Model, tg: Target, X: np.ndarray, exact: bool = True, hal
 
 
 def _bend_hessian(Jb, M, curv):
-    """Y (T, 18, 18) with bend Hessian Y + Y^T: one batched product of rank-12 factors.
+    """Y (T, 18, 18) with bend Hessian Y + Y^T: one batched product of rank-12 factors (dN, dn: the
+    derivatives of N and n, (T, 3 comp, 18 = (node, x-comp))).
 
     Gauss-Newton part 2 Jb^T M Jb; with curv (exact) also the second derivatives of beta . 2 M beta:
     blocks (k, l) = om_k dn_l + om_l dn_k^T + dN_k^T Hf dN_l + (wx_k wy_l - wx_l wy_k) C, written as
-    Y = [Jb^T | dN^T | om x I | wx x I] [M Jb; Hf dN / 2; dn; C (wy x I)^T]."""
+    Y = [Jb^T | dN^T | om x I | wx x I] [M Jb; Hf dN / 2; dn; C (wy x I)^T]. The factors are
+    filled in place (the identity blocks on their diagonals), not concatenated."""
     T = len(Jb)
-    left, right = [Jb.transpose(0, 2, 1)], [np.matmul(M, Jb)]
+    rank = 3 if curv is None else 12
+    left, right = np.zeros((T, 6, 3, rank)), np.empty((T, rank, 6, 3))  # rows/cols (node, x-comp)
+    left[..., :3] = Jb.reshape(T, 3, 6, 3).transpose(0, 2, 3, 1)
+    right[:, :3] = np.matmul(M, Jb).reshape(T, 3, 6, 3)
     if curv is not None:
         Mb, q, n, nN, P, dN, dn, wx, wy, wq = curv
         mt = 2 * Mb
@@ -488,16 +496,14 @@ def _bend_hessian(Jb, M, curv):
             + 3 * Qn[:, None, None] * n[:, :, None] * n[:, None, :]
         ) / nN[:, None, None] ** 2
         C = -_skew(np.einsum("tij,tj->ti", P, Q))
-        dNk = dN.transpose(0, 1, 3, 2).reshape(T, 18, 3)  # rows (node k, x-comp), cols n-comp
-        I3 = np.eye(3)
-        left += [dNk, (om[:, :, None, None] * I3).reshape(T, 18, 3)]
-        left.append((wx[:, :, None, None] * I3).reshape(T, 18, 3))
-        right += [
-            0.5 * np.matmul(Hf, dNk.transpose(0, 2, 1)),
-            dn.transpose(0, 2, 1, 3).reshape(T, 3, 18),
-            (C[:, :, None, :] * wy[:, None, :, None]).reshape(T, 3, 18),
-        ]
-    return np.matmul(np.concatenate(left, axis=2), np.concatenate(right, axis=1))
+        left[..., 3:6] = dN.reshape(T, 3, 6, 3).transpose(0, 2, 3, 1)
+        for i in range(3):
+            left[:, :, i, 6 + i] = om
+            left[:, :, i, 9 + i] = wx
+        right[:, 3:6] = (0.5 * np.matmul(Hf, dN)).reshape(T, 3, 6, 3)
+        right[:, 6:9] = dn.reshape(T, 3, 6, 3)
+        right[:, 9:12] = C[:, :, None, :] * wy[:, None, :, None]
+    return np.matmul(left.reshape(T, 18, rank), right.reshape(T, rank, 18))
 
 
 def cell_fields(model: Model, tg: Target, X: np.ndarray) -> dict:

@@ -3,15 +3,16 @@
 Per load step s the target stretches are 1 + s (lambda - 1). Each Newton iteration assembles the
 element Hessians into a scipy.sparse CSR matrix with a pattern computed once (np.bincount onto the
 fixed nonzeros; the elements give halves Y of Y + Y^T, so the matrix is exactly symmetric) and
-factorises it by a sparse LDL^T (QDLDL, AMD ordering), whose ordering and symbolic analysis are
-kept while the pattern stays (as it does without contact). Why not SuperLU: the symmetric factorisation
-is ~1.5x faster on these matrices, and the inertia is read off D directly.
+factorises it by a sparse supernodal Cholesky (CHOLMOD, AMD ordering), whose ordering and symbolic
+analysis are kept while the pattern stays (as it does without contact). Why CHOLMOD: on a gripper
+matrix (8 271 unknowns) its numeric factorisation takes 0.02 s against 0.06 s for QDLDL's
+non-supernodal LDL^T and 0.15 s for SuperLU, and a matrix that is not positive definite stops it at a
+non-positive pivot, so definiteness is tested for free.
 Far from equilibrium -- in particular near flat, where the compressed sheet sits at a saddle -- the
 Hessian is regularised to its convex part (compressive geometric stiffness dropped, Gauss-Newton
 bend: positive semi-definite, so every step descends). Below `switch` the exact Hessian is used,
-shifted by sigma * I until the pivots show it positive definite (Sylvester's law of inertia on
-L D L^T), which gives quadratic convergence at the end. Backtracking (Armijo) line search on the
-energy; each trial point is corrected by up to `corrections` chord steps with the same factors, which
+shifted by sigma * I until its Cholesky factorisation exists (positive definite), which gives
+quadratic convergence at the end. Backtracking (Armijo) line search on the energy; each trial point is corrected by up to `corrections` chord steps with the same factors, which
 pull back the stiff stretch modes a long step along a curved soft valley (rolling of the fold) excites.
 Where the time goes (gripper, 5 252 triangles, 63 iterations): the LDL^T ~40 %, element Hessians ~25 %,
 energy and gradient evaluations of the line search ~20 %, mesh ~8 %.
@@ -80,33 +81,34 @@ class Assembler:
         return H
 
 
-class _LDL:
-    """Sparse LDL^T (QDLDL with its AMD ordering) of the symmetric Newton matrices, the ordering and
-    symbolic analysis kept while the sparsity pattern stays the same. Only the lower triangle of the
-    CSR matrix is read: as CSC arrays it is the upper triangle QDLDL takes."""
+class _Cholesky:
+    """Sparse supernodal Cholesky (CHOLMOD through cvxopt, AMD ordering) of the symmetric Newton
+    matrices, the ordering and symbolic analysis kept while the sparsity pattern stays the same. Only
+    the lower triangle of the CSR matrix is read: as CSC arrays it is the upper triangle, which CHOLMOD
+    takes with uplo="U". A matrix that is not positive definite stops the factorisation at its first
+    non-positive pivot, so the test of definiteness costs nothing extra."""
 
     def __init__(self, n: int):
-        self.n, self.solver, self.indptr, self.indices = n, None, None, None
+        self.n, self.symbolic, self.indptr, self.indices = n, None, None, None
 
     def _pattern(self, H) -> bool:
         """Take H's pattern; True when it is the one already analysed."""
-        if self.solver is not None and np.array_equal(H.indptr, self.indptr) and np.array_equal(
+        if self.symbolic is not None and np.array_equal(H.indptr, self.indptr) and np.array_equal(
             H.indices, self.indices
         ):
             return True
         self.indptr, self.indices = H.indptr.copy(), H.indices.copy()
         rows = np.repeat(np.arange(self.n), np.diff(H.indptr))
         self.lower = H.indices <= rows
-        self.upper_indptr = np.concatenate([[0], np.cumsum(np.bincount(rows[self.lower], minlength=self.n))])
-        self.upper_indices = H.indices[self.lower]
-        self.diag = np.flatnonzero(self.upper_indices == rows[self.lower])
+        self.diag = np.flatnonzero(H.indices[self.lower] == rows[self.lower])
+        self.upper_rows, self.upper_cols = H.indices[self.lower], rows[self.lower]
         return False
 
     def factor(self, H, shift: float):
-        """The factorisation of H + shift I, or None when its pivots show that it is not positive
-        definite (Sylvester's law of inertia on L D L^T) or it is singular."""
-        import qdldl
+        """The factorisation of H + shift I (self, to solve with), or None when H + shift I is not
+        positive definite."""
         import scipy.sparse as sp
+        from cvxopt import cholmod, matrix, spmatrix
 
         H = H.tocsr()
         H.sort_indices()
@@ -116,17 +118,24 @@ class _LDL:
         data = H.data[self.lower]
         if shift > 0:
             data[self.diag] += shift
-        U = sp.csc_matrix((data, self.upper_indices, self.upper_indptr), shape=(self.n, self.n))
+        if same:
+            self.U.V = matrix(data)
+        else:
+            rows, cols = (matrix(i.astype(np.int64)) for i in (self.upper_rows, self.upper_cols))
+            self.U = spmatrix(matrix(data), rows, cols, (self.n, self.n))
+            self.symbolic = cholmod.symbolic(self.U, uplo="U")
         try:
-            if same:
-                self.solver.update(U, upper=True)
-            else:
-                self.solver = qdldl.Solver(U, upper=True)
-        except (RuntimeError, ValueError):
-            self.solver = None
+            cholmod.numeric(self.U, self.symbolic)
+        except ArithmeticError:  # a non-positive pivot: not positive definite (or singular)
             return None
-        d = self.solver.factors()[1]
-        return self.solver if np.all(np.isfinite(d)) and np.all(d > 0) else None
+        return self
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        from cvxopt import cholmod, matrix
+
+        x = matrix(np.asarray(b, float))
+        cholmod.solve(self.symbolic, x)
+        return np.array(x).ravel()
 
 
 def perturbation(points: np.ndarray, amplitude: float, interfaces=()) -> np.ndarray:
@@ -168,7 +177,7 @@ class _Newton:
         self.model, self.asm, self.fscale = model, asm, fscale
         self.switch, self.corrections, self.max_newton = switch, corrections, max_newton
         self.sigma = 0.0
-        self.ldl = _LDL(asm.n)
+        self.ldl = _Cholesky(asm.n)
         self.extra = extra  # contact and loads (External) or None
         self.on_iteration = None  # called with (iteration, residual) at each Newton iterate
 

@@ -12,10 +12,12 @@ Far from equilibrium -- in particular near flat, where the compressed sheet sits
 Hessian is regularised to its convex part (compressive geometric stiffness dropped, Gauss-Newton
 bend: positive semi-definite, so every step descends). Below `switch` the exact Hessian is used,
 shifted by sigma * I until its Cholesky factorisation exists (positive definite), which gives
-quadratic convergence at the end. Backtracking (Armijo) line search on the energy; each trial point is corrected by up to `corrections` chord steps with the same factors, which
-pull back the stiff stretch modes a long step along a curved soft valley (rolling of the fold) excites.
-Where the time goes (gripper, 5 252 triangles, 63 iterations): the LDL^T ~40 %, element Hessians ~25 %,
-energy and gradient evaluations of the line search ~20 %, mesh ~8 %.
+quadratic convergence at the end. Backtracking (Armijo) line search on the energy; each trial point
+is corrected by up to `corrections` chord steps with the same factors, which pull back the stiff
+stretch modes a long step along a curved soft valley (rolling of the fold) excites.
+Where the time goes (gripper, 5 252 triangles, 62 iterations, cProfile): element Hessians and their
+assembly ~45 %, the Cholesky factorisations ~15 %, energy and gradient evaluations of the line search
+~20 %, mesh ~10 %.
 The start is flat plus a deterministic out-of-plane perturbation (a dome, and a crease along the
 interfaces) whose sign -- up or down -- is the caller's choice; the solve is exactly mirror
 symmetric in it. No dynamics.

@@ -50,23 +50,50 @@ class ShellResult(Outcome):
 
 
 class Assembler:
-    """Global sparse Hessian from element blocks with a pattern computed once."""
+    """Global sparse Hessian from element blocks with a pattern computed once.
+
+    The pattern is made of full 3 x 3 blocks, one per pair of nodes sharing an element (triangle or
+    bending patch), so it is found on the node pairs (9x fewer than the nonzeros): the nonzero of
+    dof (a, i), (b, j) sits at 9 off_a + 3 i deg_a + 3 rank_ab + j in the CSR arrays, with deg_a the
+    number of partners of node a, off_a their cumulative count before a, rank_ab the place of b among
+    a's partners (sorted)."""
 
     def __init__(self, model: en.Model):
-        self.n = 3 * model.n_nodes
-        d9 = (3 * model.tri[:, :, None] + np.arange(3)).reshape(-1, 9)
-        d18 = (3 * model.patch[:, :, None] + np.arange(3)).reshape(-1, 18)
-        rows = np.concatenate(
-            [np.repeat(d9, 9, axis=1).ravel(), np.repeat(d18, 18, axis=1).ravel(), np.arange(self.n)]
+        N = model.n_nodes
+        self.n = 3 * N
+        tri, patch, nodes = model.tri, model.patch, np.arange(N)
+        pa = np.concatenate([np.repeat(tri, 3, axis=1).ravel(), np.repeat(patch, 6, axis=1).ravel(), nodes])
+        pb = np.concatenate([np.tile(tri, (1, 3)).ravel(), np.tile(patch, (1, 6)).ravel(), nodes])
+        pairs, pinv = np.unique(pa.astype(np.int64) * N + pb, return_inverse=True)
+        a, b = pairs // N, pairs % N
+        deg = np.bincount(a, minlength=N)
+        off = np.concatenate([[0], np.cumsum(deg)[:-1]])
+        rank = np.arange(len(pairs)) - off[a]
+        ij = np.arange(3)
+
+        def place(p, i, j):  # CSR position of dof entry (a_p, i), (b_p, j)
+            return 9 * off[a[p]] + 3 * i * deg[a[p]] + 3 * rank[p] + j
+
+        k9 = pinv[: 9 * len(tri)].reshape(-1, 3, 1, 3, 1)  # (T, k, i, l, j)
+        k36 = pinv[9 * len(tri) : -N].reshape(-1, 6, 1, 6, 1)
+        kd = pinv[-N:]
+        self.inv = np.concatenate(
+            [
+                place(k9, ij[:, None, None], ij).ravel(),
+                place(k36, ij[:, None, None], ij).ravel(),
+                place(kd[:, None], ij, ij).ravel(),
+            ]
         )
-        cols = np.concatenate([np.tile(d9, (1, 9)).ravel(), np.tile(d18, (1, 18)).ravel(), np.arange(self.n)])
-        key = rows.astype(np.int64) * self.n + cols
-        uk, self.inv = np.unique(key, return_inverse=True)
-        self.indices = (uk % self.n).astype(np.int32)
-        self.indptr = np.searchsorted(uk // self.n, np.arange(self.n + 1)).astype(np.int32)
-        self.nnz = len(uk)
+        self.nnz = 9 * len(pairs)
+        P, I, J = np.arange(len(pairs))[:, None, None], ij[:, None], ij
+        at = place(P, I, J).ravel()
+        self.indices = np.empty(self.nnz, np.int32)
+        self.indices[at] = np.broadcast_to(3 * b[:, None, None] + J, (len(pairs), 3, 3)).ravel()
+        self.indptr = np.append(9 * off[:, None] + 3 * ij * deg[:, None], self.nnz).astype(np.int32)
         # the pattern is symmetric: position of the transposed entry of each nonzero
-        self.transposed = np.searchsorted(uk, (uk % self.n) * self.n + uk // self.n)
+        Pt = np.searchsorted(pairs, b * N + a)[:, None, None]
+        self.transposed = np.empty(self.nnz, np.int64)
+        self.transposed[at] = place(Pt, J[None], I[None]).ravel()
 
     def matrix(self, Hs, Hb, shift):
         import scipy.sparse as sp

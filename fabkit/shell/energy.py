@@ -250,6 +250,9 @@ def _natural_curvature(model: Model, lam_par: float, lam_perp: float, thickness:
     return np.stack([bb[:, 0, 0], bb[:, 0, 1], bb[:, 1, 1]], axis=1)
 
 
+_AREA_OFF = 2.0  # target area of an edge-length metric over the continuous one's beyond which it is not used
+
+
 def _edge_metric(model: Model, lam_par: float, lam_perp: float):
     """The per-triangle metric abar (T, 2, 2) reproducing the edges' quadrature lengths, and det abar."""
     E = model.edges
@@ -261,8 +264,11 @@ def _edge_metric(model: Model, lam_par: float, lam_perp: float):
     c = np.linalg.solve(A, L2[..., None])[..., 0]
     ab = np.stack([np.stack([c[:, 0], c[:, 1]], -1), np.stack([c[:, 1], c[:, 2]], -1)], -2)
     det = ab[:, 0, 0] * ab[:, 1, 1] - ab[:, 0, 1] ** 2
-    bad = ~((det > 0) & (ab[:, 0, 0] > 0))
-    if np.any(bad):  # a triangle too coarse for its director variation: averaged director there
+    # a triangle too coarse for its director variation (its edge lengths give a degenerate metric, or one
+    # whose area is off from the continuous lpar lperp by more than _AREA_OFF): averaged director there
+    area = np.sqrt(np.abs(det)) / (lam_par * lam_perp)
+    bad = ~((det > 0) & (ab[:, 0, 0] > 0) & (area > 1 / _AREA_OFF) & (area < _AREA_OFF))
+    if np.any(bad):
         cs_, sn_ = np.cos(model.psi[bad]), np.sin(model.psi[bad])
         n = np.stack([cs_, sn_], 1)
         m = np.stack([-sn_, cs_], 1)

@@ -2,7 +2,7 @@
 (30 x 10 mm, two 5 mm arc strips, 0.20 mm lines), measured by this file's own rasteriser (exact
 point-to-segment distances on an offset grid, not the slicer's bookkeeping nor path_quality).
 
-    python benchmarks/bench_toolpath.py [--quick | --patterns [--alternate] [CASE ...]]
+    python benchmarks/bench_toolpath.py [--quick | --patterns [--alternate] [CASE ...] [KEY=VALUE ...]]
 
 Prints: the figures against the targets and Vector Slicer (default method and the
 evenly_spaced front), the whole S+ recipe time
@@ -277,24 +277,26 @@ def pattern_fields():
     return fields
 
 
-def patterns_table(cases=None, alternate=False):
+def patterns_table(cases=None, alternate=False, **kw):
     """Every pattern, 4 staggered layers: the default (method auto, the method it picked named) and
     the other method, Vector Slicer's figures below where known, measured with this file's
     rasteriser (cover, overlap, VS objective: per-layer means); `alternate`: also layer_mode
-    alternate with the default method."""
+    alternate with the default method; `kw`: toolpath settings for every row."""
     print("\nevery pattern, 4 layers at 0.20 mm (own rasteriser; err, >10 %, paths, travel: layer 1)")
+    if kw:
+        print(f"settings: {kw}")
     print(STACK_HEAD)
     for name, make in pattern_fields():
         if cases and name not in cases:
             continue
         fld = make()
-        line, tp = stack_row(f"{name} auto", fld)
-        picked = tp.settings.method
+        line, tp = stack_row(f"{name} auto", fld, **kw)
+        picked = tp.settings.method + (" gap" if tp.settings.gap > 0 else "")
         print(f"{name + ' auto=' + picked:<32}" + line[32:], flush=True)
         other = "evenly_spaced" if picked == "interface" else "interface"
-        print(stack_row(f"{name} {other}", fld, method=other)[0], flush=True)
+        print(stack_row(f"{name} {other}", fld, **{**kw, "method": other})[0], flush=True)
         if alternate:
-            print(stack_row(f"{name} auto alternate", fld, layer_mode="alternate")[0], flush=True)
+            print(stack_row(f"{name} auto alternate", fld, layer_mode="alternate", **kw)[0], flush=True)
         if name in VS_ANCHORS:
             print(vs_anchor_row(name), flush=True)
 
@@ -353,7 +355,10 @@ def main(quick=False):
 if __name__ == "__main__":
     if "--patterns" in sys.argv:
         args = sys.argv[sys.argv.index("--patterns") + 1 :]
-        patterns_table([a for a in args if a != "--alternate"], "--alternate" in args)
+        kw = dict(a.split("=", 1) for a in args if "=" in a)  # toolpath settings: key=value
+        kw = {k: v.lower() == "true" if v.lower() in ("true", "false") else float(v) for k, v in kw.items()}
+        cases = [a for a in args if a != "--alternate" and "=" not in a]
+        patterns_table(cases, "--alternate" in args, **kw)
     else:
         main("--quick" in sys.argv)
         if "--quick" not in sys.argv:

@@ -71,6 +71,18 @@ class Settings:
         "sides is below gap x line width (0: off; method auto also tries test 0.3, gap 1.3, paths down "
         "to 1.5 line widths)",
     )
+    end_reach_widths: float = setting(
+        1.5,
+        lo=0,
+        hi=10,
+        doc="move every open line end along its line by up to this many line widths (traced on along "
+        "the director or trimmed back) to where the layer's Vector Slicer objective is lowest (0: off)",
+    )
+    end_overhang: bool = setting(
+        False,
+        doc="those ends may run on to the outline itself (the printed tip then reaches half a line width "
+        "past it), closing the notches that round line ends leave along the edge",
+    )
     starts: int = setting(
         2, lo=0, hi=256, doc="evenly_spaced: start lines per interface (0: edge lines only)"
     )
@@ -136,6 +148,8 @@ def slice_settings(settings: Settings, print_settings):
         starts=tp.starts,
         front_seed=tp.front_seed,
         ramp=tp.spiral_ramp_widths,
+        end_reach=tp.end_reach_widths,
+        end_overhang=tp.end_overhang,
     )
 
 

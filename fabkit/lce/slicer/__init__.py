@@ -20,6 +20,9 @@ Method (farthest-point streamline placement on a distance raster):
 - method 'auto' slices the first layer with each method and with the front ending its lines by that
   width (`auto_candidates`), and keeps the settings whose layer has the lowest Vector Slicer
   objective (`_first_layer`); the other layers use them;
+- with `end_reach` > 0 every open line end is then moved along its line, traced on along the
+  director or trimmed back, to where the layer's Vector Slicer terms 5 h^2 + o^2 are lowest on a
+  count raster of the printed bands, never opening a gap -- `ends`;
 - paths are simplified (Douglas-Peucker, `tolerance`) and ordered greedily by nearest end, with
   reversal, to keep travel short -- `ordering`.
 Paths are centre lines inside the outline inset by half a line width, so the printed line ends
@@ -96,6 +99,7 @@ class SliceSettings:
     gap: float = 0.0  # evenly_spaced: a front line also stops where its two neighbours are < gap * d apart
     workers: int = 2  # processes for the independent slices (method candidates, staggered layers); 1: here
     end_reach: float = 0.0  # line ends moved by up to this many d to lower the objective (`ends`; 0: off)
+    end_overhang: bool = False  # those ends may reach the outline itself (the printed tip past it by d/2)
 
 
 @dataclass(kw_only=True)

@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from fabkit.lce.slicer import seeding
+from fabkit.lce.slicer.ends import tune_ends
 from fabkit.lce.slicer.ordering import join_loops
 from fabkit.lce.slicer.polyline import path_length
 from fabkit.lce.slicer.raster import DistanceRaster, outline_distance
@@ -125,7 +126,8 @@ def place_streamlines(fld, cfg, initial_seeds=None):
 def place(fld, cfg, initial_seeds=None):
     """(paths of one layer, rounds): the method's first lines (or the streamlines through
     `initial_seeds`: method evenly_spaced grows its front from them), then farthest-point rounds
-    until no free cell is left; nested closed loops joined into spirals when `ramp` > 0."""
+    until no free cell is left; the open line ends moved by the objective when `end_reach` > 0
+    (`ends.tune_ends`); nested closed loops joined into spirals when `ramp` > 0."""
     canvas = Canvas(fld, cfg)
     rounds = 0
     if cfg.method == "evenly_spaced":
@@ -137,6 +139,11 @@ def place(fld, cfg, initial_seeds=None):
     else:
         pending = seeding.interface_batches(fld, canvas.poly, cfg)
     rounds += _fill(canvas, cfg, pending)
+    if cfg.end_reach > 0:
+        d = cfg.line_width
+        reach = cfg.end_reach * d
+        bound = fld.domain if cfg.end_overhang else canvas.poly
+        canvas.paths = tune_ends(fld, bound, canvas.paths, d, cfg.step, reach, reach, cfg.min_length)
     if cfg.ramp > 0:
         return join_loops(canvas.paths, cfg.line_width, cfg.ramp * cfg.line_width), rounds
     return canvas.paths, rounds

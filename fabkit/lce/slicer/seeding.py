@@ -24,18 +24,21 @@ def _rings(poly):
 
 def edge_seeds(fld, poly, d, max_angle, phase=0.0):
     """Seeds every line width along the inset outline (nudged just inside it) where the director
-    runs within max_angle of the outline: the streamline through them is the contour-parallel
-    line next to the outline, so the printed line lies exactly along the edge."""
+    runs within max_angle of the outline on both sides of the seed (the chords to its neighbours
+    along the ring: at a corner the mean of two sides is no tangent): the streamline through them is
+    the contour-parallel line next to the outline, so the printed line lies exactly along the edge."""
     out = []
     for ring in _rings(poly):
         q = even_points(ring, d, phase)
         if len(q) < 2:
             continue
-        # tangent of the ring at each seed from its neighbours along the ring
-        t = np.roll(q, -1, axis=0) - np.roll(q, 1, axis=0)
-        t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-300)
         n = fld.director(q[:, 0], q[:, 1])
-        ok = np.abs(np.sum(n * t, axis=1)) >= math.cos(max_angle)
+        ok = np.ones(len(q), bool)
+        for t in (np.roll(q, -1, axis=0) - q, q - np.roll(q, 1, axis=0)):
+            t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-300)
+            ok &= np.abs(np.sum(n * t, axis=1)) >= math.cos(max_angle)
+        t = np.roll(q, -1, axis=0) - np.roll(q, 1, axis=0)  # the inward normal from both neighbours
+        t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-300)
         inward = np.column_stack([-t[:, 1], t[:, 0]])
         inward *= np.where(inside(poly, q + 1e-4 * inward), 1.0, -1.0)[:, None]
         q = q + 1e-6 * inward

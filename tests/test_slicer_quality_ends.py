@@ -1,0 +1,96 @@
+"""Line ends placed by the objective (fabkit.lce.slicer.ends) and edge seeds at outline corners."""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from shapely.geometry import box
+from toolpath_fields import slice_settings, strip
+
+from fabkit.lce import path_quality as pq
+from fabkit.lce import slicer
+from fabkit.lce.field import DirectorField
+from fabkit.lce.slicer.ends import tune_ends
+from fabkit.lce.slicer.placement import place
+from fabkit.lce.slicer.seeding import edge_seeds
+
+D = 0.2
+
+
+def _uniform(shape, deg=0.0):
+    return DirectorField(shape, lambda x, y: np.full(np.broadcast(x, y).shape, math.radians(deg)))
+
+
+def _line(y, x0, x1):
+    return np.column_stack([np.linspace(x0, x1, 41), np.full(41, y)])
+
+
+def _three_rows(top_end):
+    """Three rows of lines along x in a 10 mm long band three line widths wide; the top row ends at
+    x = top_end (mm): everything beyond it on that row is gap."""
+    dom = box(0, -0.5 * D, 10, 2.5 * D + 0.01)  # the top row just inside the inset outline
+    inset = dom.buffer(-0.5 * D)
+    return _uniform(dom), inset, [_line(0, 0.1, 9.9), _line(D, 0.1, 9.9), _line(2 * D, 0.1, top_end)]
+
+
+def test_an_end_with_a_gap_ahead_runs_on_along_the_director_by_the_reach():
+    fld, inset, paths = _three_rows(6.0)
+    out = tune_ends(fld, inset, paths, D, 0.05, 1.5 * D, 1.5 * D, 3 * D)
+    # nothing else covers the top row: the end runs on by the whole reach, along the director
+    assert out[2][-1, 0] == pytest.approx(6.0 + 1.5 * D, abs=0.06)
+    assert np.allclose(out[2][:, 1], 2 * D)
+    # the lines ending on the outline have nowhere to go; the start of the top row is on it too
+    for a, b in zip(out[:2], paths[:2]):
+        assert np.allclose(a[[0, -1]], b[[0, -1]], atol=1e-9)
+    assert out[2][0] == pytest.approx(paths[2][0])
+
+
+def test_an_end_overlapping_a_line_ahead_is_trimmed_back_to_it():
+    fld, inset, paths = _three_rows(6.25)
+    paths.append(_line(2 * D, 6.0, 9.9))  # the top row goes on from x = 6: the pieces overlap
+    before = pq.band_counts(fld.domain, paths, D)
+    out = tune_ends(fld, inset, paths, D, 0.05, 1.5 * D, 1.5 * D, 3 * D)
+    after = pq.band_counts(fld.domain, out, D)
+    empty = [np.sum(c[1] & (c[0] == 0)) for c in (before, after)]
+    over = [np.sum(c[1] & (c[0] >= 2)) for c in (before, after)]
+    # the overlap shrinks to the caps meeting, for a few gap cells between the caps
+    assert over[1] < 0.4 * over[0] and empty[1] - empty[0] < 0.1 * (over[0] - over[1])
+    assert 6.0 - D <= out[2][-1, 0] <= 6.0 + 0.5 * D
+
+
+def test_the_ends_lower_the_layer_objective():
+    f = strip("A+", 3.0, 8.0)
+    d = 0.3
+    cfg = slice_settings(d, method="evenly_spaced", end_reach_widths=0.0)
+    score = []
+    for reach in (0.0, 1.5):
+        paths, _ = place(f, replace(cfg, end_reach=reach))
+        score.append(pq.layer_quality(f, paths, d, 0.125)["vs_objective"])
+    assert score[1] < score[0]
+
+
+def test_edge_seeds_skip_outline_corners():
+    # a uniform director at 30 deg runs along neither side: no seed, not even at the corners, where
+    # the mean of the two sides points within 10 deg of it
+    inset = box(0, 0, 20, 10).buffer(-0.1, join_style="mitre")
+    fld = _uniform(box(0, 0, 20, 10), 30.0)
+    for phase in (0.0, 0.25, 0.5, 0.75):
+        assert len(edge_seeds(fld, inset, D, math.radians(10), phase)) == 0
+    # along a side the seeds stay
+    assert len(edge_seeds(_uniform(box(0, 0, 20, 10)), inset, D, math.radians(10))) > 150
+
+
+def test_ends_may_run_on_to_the_outline():
+    fld = _uniform(box(0, 0, 4, 2), 30.0)
+    cover, points = [], []
+    for overhang in (False, True):
+        cfg = slice_settings(D, method="evenly_spaced", end_overhang=overhang)
+        paths = slicer.slice_field(fld, cfg).layers[0]
+        cover.append(pq.layer_quality(fld, paths, D)["coverage"])
+        points.append(np.vstack(paths))
+    # round ends at a slanted outline leave notches; running on to the outline closes most of them
+    assert cover[1] > cover[0] + 0.01
+    for p, margin in zip(points, (0.5 * D - 1e-3, -1e-9)):  # inside the inset outline / the outline
+        x, y = p[:, 0], p[:, 1]
+        assert min(x.min(), y.min(), 4 - x.max(), 2 - y.max()) >= margin

@@ -209,16 +209,22 @@ class _Newton:
         self.ldl = _Cholesky(asm.n)
         self.extra = extra  # contact and loads (External) or None
         self.on_iteration = None  # called with (iteration, residual) at each Newton iterate
+        self.kept = None  # (X, tg, (E, g)) of the last gradient taken, for the next iterate
 
     def energy(self, tg, X) -> float:
         E = en.energy(self.model, tg, X)
         return E + self.extra.energy(X) if self.extra is not None and np.isfinite(E) else E
 
     def gradient(self, tg, X):
+        """Energy and gradient. The last ones are kept: a line search whose correction was refused ends
+        on the point whose gradient it took, the next iterate's."""
+        if self.kept is not None and self.kept[0] is X and self.kept[1] is tg:
+            return self.kept[2]
         E, g = en.gradient(self.model, tg, X)
         if self.extra is not None and g is not None:
             Ex, gx = self.extra.gradient(X)
             E, g = E + Ex, self.extra.free(g + gx)
+        self.kept = (X, tg, (E, g))
         return E, g
 
     def hessian(self, tg, X, exact: bool, shift_rel: float):
@@ -288,7 +294,7 @@ class _Newton:
 
     def load_step(self, tg, X, goal: float, s: float):
         """Iterate to residual <= goal: (positions, iterations, residual, energy, failure message or "")."""
-        it = 0
+        it, self.kept = 0, None  # the external terms may have changed since (contact stiffness)
         while True:
             E, g = self.gradient(tg, X)
             res = float(np.max(np.linalg.norm(g, axis=1)) / self.fscale)

@@ -411,7 +411,9 @@ def _nodal(model: Model, gs: np.ndarray, gb: np.ndarray) -> np.ndarray:
     return model.scatter @ np.concatenate([gs.reshape(-1, 3), gb.reshape(-1, 3)])
 
 
-def derivatives(model: Model, tg: Target, X: np.ndarray, exact: bool = True, halves: bool = False):
+def derivatives(
+    model: Model, tg: Target, X: np.ndarray, exact: bool = True, halves: bool = False, gradient: bool = True
+):
     """Energy, gradient (N, 3) and element Hessians: stretch (T, 9, 9) and bend (T, 18, 18).
 
     halves=True gives instead element matrices Y with Hessian Y + Y^T (half the stretch Hessian;
@@ -420,6 +422,7 @@ def derivatives(model: Model, tg: Target, X: np.ndarray, exact: bool = True, hal
     exact=False gives the convex (positive semi-definite) approximation used far from equilibrium:
     compressive geometric stiffness of the stretch term dropped (stress replaced by its positive
     part) and the bend Hessian by its Gauss-Newton part 2 J^T M J.
+    gradient=False leaves the gradient out (None), for a caller that has it already.
     """
     T = len(model.tri)
     G = model.G
@@ -430,7 +433,7 @@ def derivatives(model: Model, tg: Target, X: np.ndarray, exact: bool = True, hal
     c = tg.aw * tg.cs
     Es = np.sum(c * st.w)
     S = _stress(tg, st, c)
-    gs = 2 * np.matmul(G, np.matmul(F, S).transpose(0, 2, 1))  # (T, 3 nodes, 3)
+    gs = 2 * np.matmul(G, np.matmul(F, S).transpose(0, 2, 1)) if gradient else None  # (T, 3 nodes, 3)
     # material part: J^T H_W J in the components (a11, a22, a12)
     f1, f2 = F[:, :, 0], F[:, :, 1]
     J = np.empty((T, 3, 3, 3))
@@ -467,13 +470,13 @@ def derivatives(model: Model, tg: Target, X: np.ndarray, exact: bool = True, hal
     dn = np.matmul(P, dN)
     q = r[:, 2:]
     Jb = (wq[:, :, :, None] * n[:, None, None, :]).reshape(T, 3, 18) + np.matmul(q, dn)
-    gb = 2 * np.einsum("tc,tck->tk", Mb, Jb).reshape(T, 6, 3)
+    gb = 2 * np.einsum("tc,tck->tk", Mb, Jb).reshape(T, 6, 3) if gradient else None
     Y = _bend_hessian(Jb, tg.M, (Mb, q, n, nN, P, dN, dn, wx, wy, wq) if exact else None)
     Hb = Y if halves else Y + Y.transpose(0, 2, 1)
     if halves:
         Hs = 0.5 * Hs
 
-    return Es + Eb, _nodal(model, gs, gb), Hs, Hb
+    return Es + Eb, _nodal(model, gs, gb) if gradient else None, Hs, Hb
 
 
 def _bend_hessian(Jb, M, curv):

@@ -85,6 +85,7 @@ class Assembler:
             ]
         )
         self.nnz = 9 * len(pairs)
+        self.vals = None
         P, I, J = np.arange(len(pairs))[:, None, None], ij[:, None], ij
         at = place(P, I, J).ravel()
         self.indices = np.empty(self.nnz, np.int32)
@@ -98,7 +99,9 @@ class Assembler:
     def matrix(self, Hs, Hb, shift):
         import scipy.sparse as sp
 
-        vals = np.concatenate([Hs.ravel(), Hb.ravel(), np.full(self.n, shift)])
+        if self.vals is None:  # one buffer for the element values, filled again each time
+            self.vals = np.empty(len(self.inv))
+        vals = np.concatenate([Hs.ravel(), Hb.ravel(), np.full(self.n, shift)], out=self.vals)
         data = np.bincount(self.inv, weights=vals, minlength=self.nnz)
         return sp.csr_matrix((data, self.indices, self.indptr), shape=(self.n, self.n))
 
@@ -229,7 +232,7 @@ class _Newton:
 
     def hessian(self, tg, X, exact: bool, shift_rel: float):
         """Assembled Hessian (shell + contact, pinned dofs replaced by the identity) and its scale."""
-        _, _, Ys, Yb = en.derivatives(self.model, tg, X, exact, halves=True)
+        _, _, Ys, Yb = en.derivatives(self.model, tg, X, exact, halves=True, gradient=False)
         scale = 2 * float(np.median(np.abs(np.einsum("tii->ti", Ys))))
         H = self.asm.symmetric(Ys, Yb, shift_rel * scale)
         if self.extra is not None:

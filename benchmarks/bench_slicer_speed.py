@@ -3,15 +3,19 @@ on the S+, S-, A+, A- strips, the shipped gripper and an imported radial disk, w
 goes: the director pattern evaluated by the streamline integration, the rest of the tracing
 (steering, outline tests, bookkeeping), stamping accepted paths into the distance raster, the
 outline distance raster, the farthest-point seed search, and everything else (cutting, method
-choice, simplification, ordering). Wall and CPU seconds (the process's own CPU time; wall time
-grows when other processes share the cores).
+choice, simplification, ordering). Each case is sliced twice: in one process (wall, CPU and the
+breakdown) and with the independent slices in `--workers` processes (wall, and CPU of all
+processes; the breakdown is of one process only, so it is not shown). Wall time grows when other
+processes share the cores.
 
-    python benchmarks/bench_slicer_speed.py [CASE ...]
+    python benchmarks/bench_slicer_speed.py [CASE ...] [--workers N]   (N = 1: one process only)
 """
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
+import resource
 import sys
 import time
 from pathlib import Path
@@ -60,17 +64,26 @@ WRAPPED = (  # (stage, module or class, attribute)
 )
 
 
-def timed_slice(fld):
-    """(wall s, CPU s, {stage: wall s}) of one slice_field call at the recipe defaults."""
+def _cpu() -> float:
+    """CPU seconds of this process and of its finished children (the slicer's worker processes)."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def timed_slice(fld, workers=1):
+    """(wall s, CPU s, {stage: wall s}) of one slice_field call at the recipe defaults, with the
+    independent slices in `workers` processes (the stages are timed in this process only)."""
     clock = Clock()
     saved = [getattr(owner, name) for _, owner, name in WRAPPED]
     for (stage, owner, name), fn in zip(WRAPPED, saved):
         setattr(owner, name, clock.wrap(stage, fn))
     fld = dataclasses.replace(fld, angle=clock.wrap("director", fld.angle))
+    cfg = dataclasses.replace(slice_settings(0.2, LAYERS), workers=workers)
     try:
-        t, c = time.perf_counter(), time.process_time()
-        slicer.slice_field(fld, slice_settings(0.2, LAYERS))
-        wall, cpu = time.perf_counter() - t, time.process_time() - c
+        t, c = time.perf_counter(), _cpu()
+        slicer.slice_field(fld, cfg)
+        wall, cpu = time.perf_counter() - t, _cpu() - c
     finally:
         for (_, owner, name), fn in zip(WRAPPED, saved):
             setattr(owner, name, fn)
@@ -89,28 +102,32 @@ def cases():
     return out
 
 
-def main(selected=()):
+def main(selected=(), workers=2):
     import scipy.ndimage  # noqa: F401  (imports outside the timing)
     import shapely  # noqa: F401
 
     print(f"slice_field, recipe defaults, {LAYERS} layers at 0.20 mm: seconds per layer")
-    head = ("case", "wall", "cpu", "target", "director", "tracing", "stamp", "outline", "seeds", "other")
+    print(f"wall, cpu: one process; wall {workers}p, cpu {workers}p: {workers} processes (cpu of all)")
+    head = ("case", "wall", "cpu", f"wall {workers}p", f"cpu {workers}p", "target")
+    head += ("director", "tracing", "stamp", "outline", "seeds", "other")
     print(f"{head[0]:<12}" + "".join(f"{h:>9}" for h in head[1:]))
     for name, make in cases():
         if selected and name not in selected:
             continue
         fld = make()
         wall, cpu, s = timed_slice(fld)
+        wall_n, cpu_n = timed_slice(fld, workers)[:2] if workers > 1 else (float("nan"), float("nan"))
         parts = [s.get("director", 0.0), s.get("trace", 0.0) - s.get("director", 0.0)]
         parts += [s.get(k, 0.0) for k in ("stamp", "outline", "seeds")]
         parts.append(wall - sum(parts))
         target = f"{TARGET[name]:.1f}" if name in TARGET else "-"
-        row = [wall / LAYERS, cpu / LAYERS]
-        print(
-            f"{name:<12}{row[0]:9.2f}{row[1]:9.2f}{target:>9}" + "".join(f"{p / LAYERS:9.2f}" for p in parts),
-            flush=True,
-        )
+        row = "".join(f"{v / LAYERS:9.2f}" for v in (wall, cpu, wall_n, cpu_n))
+        print(f"{name:<12}{row}{target:>9}" + "".join(f"{p / LAYERS:9.2f}" for p in parts), flush=True)
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("cases", nargs="*", help="S+ S- A+ A- gripper 'radial disk' (default: all)")
+    ap.add_argument("--workers", type=int, default=2, help="processes of the second run (1: no second run)")
+    args = ap.parse_args()
+    main(args.cases, args.workers)

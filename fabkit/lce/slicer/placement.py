@@ -169,14 +169,17 @@ def _accept_farthest_first(canvas, cfg, seeds, tried):
     order), each cut within `stop * d` of an accepted path; mark the cells around failed seeds."""
     d = cfg.line_width
     free = canvas.free(seeds)
-    traces, idx = canvas.trace(seeds, untraced=free < cfg.seed * d)  # these fail the seed check below
+    limit = cfg.stop * d
+    # a lane ends at its first point within `limit` of a path: the cut below keeps nothing beyond it
+    halt = lambda q: canvas.ras.sample(q) < limit  # noqa: E731
+    traces, idx = canvas.trace(seeds, halt, untraced=free < cfg.seed * d)  # these fail the seed check below
     for k in np.lexsort((np.arange(len(seeds)), -free)):
         pth, i0 = traces[k], idx[k]
         run = None
         if len(pth) >= 2:
             dist = canvas.ras.sample(pth)
             if min(dist[i0], canvas.outline(pth[i0 : i0 + 1])[0]) >= cfg.seed * d:
-                run = cut(pth, i0, dist, cfg.stop * d)
+                run = cut(pth, i0, dist, limit)
         if canvas.long_enough(run):
             canvas.keep(run)
         else:

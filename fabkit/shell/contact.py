@@ -17,6 +17,11 @@ f_yy - f_y,theta f_theta,theta^-1 f_theta,y (the closest point moves with the tr
 
 Obstacles (planes, spheres) act on vertices with the same penalty at distance d_c / 2 (one face of
 the sheet). Gravity and point forces are linear potentials -f . x on the nodes.
+
+Friction with a sphere (`Friction`) is lagged and smoothed Coulomb, as in incremental potential contact:
+the normal forces and tangent planes are taken from the state before a load increment and held fixed in
+its solve, and a node's tangential slip y relative to the sphere costs mu lam f0(y), whose force
+mu lam f1(y) rises smoothly from 0 to the sliding force mu lam over a slip eps (static below).
 """
 
 from __future__ import annotations
@@ -132,6 +137,48 @@ class Plane:
 
 
 @dataclass
+class Friction:
+    """Lagged smoothed Coulomb friction between the sheet and one sphere: the nodes touching it at the
+    lag, their normal forces lam (N), tangent projectors P = I - n n and positions relative to the centre
+    there (rel), held fixed in a solve. Slip u = P ((x - c) - rel) costs mu lam f0(|u|): f0(y) = y^2 / eps -
+    y^3 / (3 eps^2) below eps, y - eps / 3 above, so f1 = f0' = 2 y / eps - y^2 / eps^2 rises to 1 (C^1)."""
+
+    sphere: Sphere
+    mu: float
+    eps: float
+    nodes: np.ndarray
+    lam: np.ndarray
+    P: np.ndarray  # (n, 3, 3)
+    rel: np.ndarray  # (n, 3)
+
+    def terms(self, X):
+        """(nodes, energy (n,), gradient (n, 3), Hessian (n, 3, 3)) at X; the Hessian is positive
+        semi-definite (f0 is convex)."""
+        u = np.einsum("nij,nj->ni", self.P, X[self.nodes] - self.sphere.centre - self.rel)
+        y = np.linalg.norm(u, axis=1)
+        e, yy = self.eps, np.maximum(y, 1e-300)
+        slow = y < e
+        f0 = np.where(slow, y**2 / e - y**3 / (3 * e**2), y - e / 3)
+        s = np.where(slow, 2 / e - y / e**2, 1 / yy)  # f1(y) / y
+        ds = np.where(slow, -1 / e**2, -1 / yy**2)  # d(f1 / y) / dy
+        c = self.mu * self.lam
+        uu = u[:, :, None] * u[:, None, :] / yy[:, None, None]
+        H = c[:, None, None] * (s[:, None, None] * self.P + ds[:, None, None] * uu)
+        return self.nodes, c * f0, (c * s)[:, None] * u, H
+
+
+def lag_friction(contact, X, sphere: Sphere, mu: float, eps: float) -> Friction:
+    """Friction with `sphere` (one of contact's obstacles) lagged at the state X: its contact nodes, their
+    normal forces and tangent planes there."""
+    k = next(i for i, o in enumerate(contact.obstacles) if o is sphere)
+    nodes, _, g, _ = contact._obstacle_terms(X)[k]
+    r = X[nodes] - sphere.centre
+    n = r / np.linalg.norm(r, axis=1, keepdims=True)
+    P = np.eye(3) - n[:, :, None] * n[:, None, :]
+    return Friction(sphere, float(mu), float(eps), nodes, np.linalg.norm(g, axis=1), P, r)
+
+
+@dataclass
 class ContactReport:
     pairs: np.ndarray  # (P, 2) vertex, triangle in contact (d < dc)
     gaps: np.ndarray  # (P,) distances
@@ -156,6 +203,7 @@ class Contact:
         self.obstacles = list(obstacles)
         self._excluded = None
         self._recent = []  # (positions, vertices, triangles) of the last two candidate searches
+        self.friction = None  # Friction with a sphere (set by a load ramp), or None
 
     def _pairs(self, X):
         """(vertex, triangle) candidates: centroid within dc + the triangle's circumradius, not a
@@ -264,12 +312,17 @@ class Contact:
                 out.append((act, e[act], g, H))
         return out
 
+    def _terms(self, X):
+        """Per-node terms of the obstacles and of friction: (nodes, energy, gradient, Hessian) each."""
+        out = self._obstacle_terms(X)
+        return out + [self.friction.terms(X)] if self.friction is not None else out
+
     def energy(self, X) -> float:
         total = 0.0
         s = self._self_terms(X, hessian=False)
         if s is not None:
             total += float(s[2].sum())
-        for _, e, _, _ in self._obstacle_terms(X):
+        for _, e, _, _ in self._terms(X):
             total += float(e.sum())
         return total
 
@@ -282,7 +335,7 @@ class Contact:
             nodes, f, e, d1, d2, fy, _, _ = s
             total += float(e.sum())
             np.add.at(grad, nodes.ravel(), (d1[:, None] * fy).reshape(-1, 3))
-        for act, e, g, _ in self._obstacle_terms(X):
+        for act, e, g, _ in self._terms(X):
             total += float(e.sum())
             np.add.at(grad, act, g)
         return total, grad
@@ -301,7 +354,7 @@ class Contact:
             if exact:
                 H = H + d1[:, None, None] * Hf
             _triplets(nodes, H, rows, cols, vals)
-        for act, e, g, H in self._obstacle_terms(X):
+        for act, e, g, H in self._terms(X):
             total += float(e.sum())
             np.add.at(grad, act, g)
             _triplets(act[:, None], H, rows, cols, vals)

@@ -7,6 +7,10 @@ force spread over the grip nodes; after each increment the sheet is brought back
 actuation by the same Newton solver. Displacement control follows a curve through its peak (a force-
 controlled ramp jumps at a limit point), so tensile and holding tests move things and read forces.
 
+A moved sphere can grip by friction (`friction` > 0): lagged smoothed Coulomb (contact.Friction), the
+normal forces and tangent planes taken from the equilibrium before each increment, the slip measured from
+there; friction saturates over a slip of `SLIP` times the thickness.
+
 Forces: the reaction on clamped nodes is the gradient of the total energy there (N, energies in mJ with
 positions in mm); the force to hold a moved sphere is minus the gradient of its contact penalty summed
 over the sheet. Both are reported along the ramp's direction, positive when the sheet resists.
@@ -25,6 +29,8 @@ from fabkit.shell import energy as en
 from fabkit.shell import solver
 
 MOVES = ("grip", "sphere", "force")
+SLIP = 0.05  # slip (in sheet thicknesses) over which the smoothed friction force rises to mu * normal force
+LAGS = 2  # re-solves of a friction increment with the normal forces updated at its last solution
 
 
 @dataclass(frozen=True)
@@ -43,6 +49,7 @@ class Ramp:
     tol: float = 1e-6
     max_newton: int = 200
     bisections: int = 2  # halvings of a step whose solve fails
+    friction: float = 0.0  # Coulomb coefficient between the sheet and a moved sphere (0 = frictionless)
 
 
 @dataclass(kw_only=True)
@@ -107,6 +114,8 @@ class _Setup:
         spheres = [o for o in (contact.obstacles if contact else ()) if isinstance(o, ct.Sphere)]
         if ramp.move == "sphere" and not spheres:
             raise ParameterError("move", "move 'sphere' needs a sphere obstacle")
+        if ramp.friction and ramp.move != "sphere":
+            raise ParameterError("friction", "friction acts between the sheet and a moved sphere only")
         self.sphere = spheres[0] if ramp.move == "sphere" else None
         self.direction = self._direction(ramp, X)
         pinned = self.hold | (self.grip if ramp.move == "grip" else False)
@@ -117,6 +126,7 @@ class _Setup:
         self.extra = ct.External(n, contact, self.base_forces.copy(), pinned)
         self.grip_start = X[self.grip].copy()
         self.sphere_start = None if self.sphere is None else np.array(self.sphere.centre, float)
+        self.slip = SLIP * float(pred.thickness)
 
     def _direction(self, ramp: Ramp, X) -> np.ndarray:
         if ramp.direction:
@@ -154,7 +164,10 @@ def _sphere_terms(contact, X, sphere):
 def _reaction(pred, setup: _Setup, X) -> float:
     """Force along the ramp direction that holds the moved item where it is (N)."""
     if setup.sphere is not None:
-        g = _sphere_terms(setup.extra.contact, X, setup.sphere)[2].sum(axis=0)
+        contact = setup.extra.contact
+        g = _sphere_terms(contact, X, setup.sphere)[2].sum(axis=0)
+        if contact.friction is not None:  # the tangential forces the sheet puts on the sphere
+            g = g + contact.friction.terms(X)[2].sum(axis=0)
         return float(-g @ setup.direction)
     _, gs = en.gradient(pred.result.model, pred.result.target, X)
     _, gx = setup.extra.gradient(X)
@@ -188,7 +201,16 @@ def _contacts(setup: _Setup, X) -> int:
 def _advance(pred, lam, mu, setup, ramp, X, lo: float, hi: float, depth: int):
     """Equilibrium at level hi from the equilibrium X at level lo, halving the step when a solve fails:
     (positions, converged)."""
+    if ramp.friction:  # lagged at the equilibrium X, with the sphere where it was there
+        contact = setup.extra.contact
+        setup.sphere.centre = setup.sphere_start + lo * setup.direction
+        contact.friction = ct.lag_friction(contact, X, setup.sphere, ramp.friction, setup.slip)
     r = _solve(pred, lam, mu, _apply(setup, ramp, X, hi), setup.extra, ramp)
+    for _ in range(LAGS if ramp.friction else 0):
+        if not r.success:
+            break
+        _relag(setup.extra.contact, r.X)
+        r = _solve(pred, lam, mu, r.X, setup.extra, ramp)
     if r.success or depth >= ramp.bisections:
         return r.X, r.success
     mid = 0.5 * (lo + hi)
@@ -196,6 +218,16 @@ def _advance(pred, lam, mu, setup, ramp, X, lo: float, hi: float, depth: int):
     if not ok:
         return Xm, False
     return _advance(pred, lam, mu, setup, ramp, Xm, mid, hi, depth + 1)
+
+
+def _relag(contact, X) -> None:
+    """The lagged friction's normal forces updated at X (same nodes, tangent planes and slip origins):
+    a node that has left the sphere no longer rubs on it."""
+    fr = contact.friction
+    nodes, _, g, _ = _sphere_terms(contact, X, fr.sphere)
+    lam = np.zeros(len(X))
+    lam[nodes] = np.linalg.norm(g, axis=1)
+    fr.lam = lam[fr.nodes]
 
 
 def run_ramp(
@@ -232,6 +264,8 @@ def run_ramp(
             states.append(X.copy())
         if _escaped(setup, rows):
             break
+    if setup.extra.contact is not None:
+        setup.extra.contact.friction = None
     u, f, conv, nc = (np.array(c) for c in zip(*rows))
     if ramp.move == "force":
         f = np.where(conv, levels[: len(u)], np.nan)

@@ -82,6 +82,13 @@ class Ramp:
     object_density: float = setting(
         0.0, lo=0, hi=100, doc="density of the moved sphere (g/cm^3): is its weight held? (0 = not asked)"
     )
+    friction: float = setting(
+        0.0,
+        lo=0,
+        hi=10,
+        doc="Coulomb friction coefficient between the sheet and the moved sphere (lagged, smoothed; "
+        "0 = frictionless)",
+    )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -180,6 +187,8 @@ def _check_ramp(settings: Settings) -> None:
         )
     if rp.distance == 0:
         raise SpecError("simulate.ramp.distance", "must be nonzero")
+    if rp.friction and rp.move != "sphere":
+        raise SpecError("simulate.ramp.friction", "friction acts between the sheet and a moved sphere only")
 
 
 def _theory(field, thickness: float, shear_modulus: float):
@@ -312,6 +321,7 @@ def _load_ramp(ctx: Run, st: Settings, pred, summary: dict, material) -> list[st
         tuple(rp.direction),
         tol=st.tol,
         max_newton=st.max_newton,
+        friction=rp.friction,
     )
     start = _moved_sphere(pred) if rp.move == "sphere" else None
     pressing = ex.pressing_force(pred.external.contact, pred.result.X, _sphere(pred)) if start else None
@@ -371,17 +381,31 @@ def _held_weight(ctx: Run, st: Settings, pred, curve) -> dict:
         "sheet_grams": sheet_g,
         "ratio": held_g / sheet_g,
         "escaped": bool(curve.success and curve.contacts[-1] == 0),
-        "model": "frictionless contact: the sphere is held only by the closed geometry and the sheet's "
-        "elasticity (caging), which needs the sheet past the sphere's equator facing the pull "
-        "(wrap_deg > 90); a Coulomb friction mu would add at most mu * pressing_force (N, the "
-        "sum of the contact forces' magnitudes on the sphere after actuation; not simulated), and "
-        "only with mu > friction_needed = cot(wrap_deg)",
+        "model": _grip_model(st.ramp.friction),
     }
     if st.ramp.object_density:
         r = float(st.obstacles.sphere[3])
         obj = st.ramp.object_density * 4.0 / 3.0 * np.pi * r**3 * 1e-3
         out.update(object_grams=obj, object_held=bool(held_g >= obj), object_ratio=obj / sheet_g)
     return out
+
+
+def _grip_model(friction: float) -> str:
+    """How simulate.held_weight's grip is modelled."""
+    if friction:
+        return (
+            f"contact with Coulomb friction mu = {friction:g} (lagged, smoothed): the sphere is held by "
+            "the closed geometry (wrap_deg > 90) and by friction, which can outweigh a contact's normal "
+            "push only where mu > friction_needed = cot(wrap_deg); pressing_force: the sum of the contact "
+            "forces' magnitudes on the sphere after actuation"
+        )
+    return (
+        "frictionless contact: the sphere is held only by the closed geometry and the sheet's "
+        "elasticity (caging), which needs the sheet past the sphere's equator facing the pull "
+        "(wrap_deg > 90); a Coulomb friction mu would add at most mu * pressing_force (N, the "
+        "sum of the contact forces' magnitudes on the sphere after actuation; not simulated), and "
+        "only with mu > friction_needed = cot(wrap_deg)"
+    )
 
 
 def _contact_summary(pred) -> dict:

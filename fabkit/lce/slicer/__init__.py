@@ -24,7 +24,10 @@ Method (farthest-point streamline placement on a distance raster):
   director or trimmed back, to where the layer's Vector Slicer terms 5 h^2 + o^2 are lowest on a
   count raster of the printed bands, never opening a gap -- `ends`;
 - paths are simplified (Douglas-Peucker, `tolerance`) and ordered greedily by nearest end, with
-  reversal, to keep travel short -- `ordering`.
+  reversal, to keep travel short -- `ordering`;
+- the slices that do not depend on each other (method 'auto''s candidates after the first, the
+  staggered layers) run in up to `workers` forked processes, with the same results as in one
+  process (one process when forking is not possible or not worth it) -- `workers`.
 Paths are centre lines inside the outline inset by half a line width, so the printed line ends
 on the outline. Everything is deterministic (no random seeds; ties broken by raster index).
 Lengths in mm, angles in radians.

@@ -185,6 +185,16 @@ def perturbation(points: np.ndarray, amplitude: float, interfaces=()) -> np.ndar
     return amplitude * z
 
 
+def _secant_start(newton, tg, X, prev):
+    """Start of a load step: the secant prediction X + (X - prev) from the ends of the last two load
+    steps (the first start for the second step), where it has the lower energy under the new target.
+    Not with contact or loads: a jump could pass one part of the sheet through another unseen."""
+    if prev is None or newton.extra is not None:
+        return X
+    Y = X + (X - prev)
+    return Y if newton.energy(tg, Y) < newton.energy(tg, X) else X
+
+
 def _stiffen(newton, tg, X, goal, s, last, rounds: int):
     """Continuation on the contact stiffness: while a contact sinks deeper than a quarter of the contact
     distance, stiffen the penalty tenfold and solve again from there."""
@@ -385,12 +395,13 @@ def solve(
         X = np.column_stack([points, perturbation(points, perturbation_amplitude, interfaces)])
     else:
         X = np.array(X0, float)
-    total_it, steps, failure, res, E, tg = 0, [], "", np.inf, np.inf, None
+    total_it, steps, failure, res, E, tg, prev = 0, [], "", np.inf, np.inf, None, None
     for k in range(1, load_steps + 1):
         s = k / load_steps
         tg = en.target(model, 1 + s * (lam_par - 1), 1 + s * (lam_perp - 1), thickness, mu)
         goal = tol if k == load_steps else max(tol, step_tol)
         newton.on_iteration = _reporter(progress, k, load_steps, t0)
+        X, prev = _secant_start(newton, tg, X, prev), X
         X, it, res, E, failure = newton.load_step(tg, X, goal, s)
         last = (X, it, res, E, failure)
         X, it, res, E, failure = _stiffen(newton, tg, X, goal, s, last, contact_continuation)

@@ -1,5 +1,6 @@
 """Shell Newton solver internals: the symmetric assembly from element halves and the sparse Cholesky
-factorisation (positive definiteness from its pivots, symbolic analysis reused while the pattern stays)."""
+factorisation (positive definiteness from its pivots, symbolic analysis reused while the pattern stays),
+the kept gradient and the secant start of a load step."""
 
 import numpy as np
 import pytest
@@ -8,7 +9,7 @@ from shell_patterns import disc
 
 from fabkit.shell import energy as en
 from fabkit.shell.mesh import triangulate
-from fabkit.shell.solver import Assembler, _Cholesky
+from fabkit.shell.solver import Assembler, _Cholesky, _Newton, _secant_start
 
 
 @pytest.fixture(scope="module")
@@ -63,6 +64,41 @@ def test_cholesky_solves_detects_indefinite_and_reuses_the_analysis(hessians):
     assert f3 is not None and np.allclose(
         f3.solve(np.ones(asm.n)), np.r_[np.ones(3), 0.5 * np.ones(asm.n - 3)]
     )
+
+
+def test_hessians_without_the_gradient_are_the_same(hessians):
+    mod, tg, X = hessians
+    E, g, Ys, Yb = en.derivatives(mod, tg, X, True, halves=True)
+    E2, g2, Ys2, Yb2 = en.derivatives(mod, tg, X, True, halves=True, gradient=False)
+    assert g2 is None and E2 == E and np.array_equal(Ys2, Ys) and np.array_equal(Yb2, Yb)
+
+
+def _newton(mod):
+    return _Newton(mod, Assembler(mod), 1.0, switch=0.1, corrections=2, max_newton=10)
+
+
+def test_gradient_kept_for_the_same_positions_only(hessians):
+    mod, tg, X = hessians
+    newton = _newton(mod)
+    first = newton.gradient(tg, X)
+    assert newton.gradient(tg, X)[1] is first[1]  # the same positions array: kept
+    E, g = newton.gradient(tg, X.copy())  # equal positions in another array: evaluated again
+    assert E == first[0] and np.array_equal(g, first[1])
+    Y = X + 1e-3
+    assert not np.array_equal(newton.gradient(tg, Y)[1], first[1])
+
+
+def test_secant_start_taken_only_where_it_lowers_the_energy(hessians):
+    mod, tg, X = hessians
+    newton = _newton(mod)
+    _, g = newton.gradient(tg, X)
+    step = -1e-3 * g / np.abs(g).max()  # a short descent step
+    assert _secant_start(newton, tg, X, None) is X  # first load step: no prediction
+    Y = _secant_start(newton, tg, X, X - step)  # prediction X + step lowers the energy
+    assert np.array_equal(Y, X + step) and newton.energy(tg, Y) < newton.energy(tg, X)
+    assert _secant_start(newton, tg, X, X + step) is X  # X - step raises it
+    newton.extra = object()  # contact or loads: never predicted
+    assert _secant_start(newton, tg, X, X - step) is X
 
 
 def test_contact_candidates_kept_only_for_the_same_positions():

@@ -15,9 +15,10 @@ shifted by sigma * I until its Cholesky factorisation exists (positive definite)
 quadratic convergence at the end. Backtracking (Armijo) line search on the energy; each trial point
 is corrected by up to `corrections` chord steps with the same factors, which pull back the stiff
 stretch modes a long step along a curved soft valley (rolling of the fold) excites.
-Where the time goes (gripper, 5 252 triangles, 62 iterations, cProfile): element Hessians and their
-assembly ~45 %, the Cholesky factorisations ~15 %, energy and gradient evaluations of the line search
-~20 %, mesh ~10 %.
+Without contact or loads each load step starts from the secant prediction of the last two steps'
+ends where that has the lower energy. Where the time goes (gripper, 5 252 triangles, 59 iterations,
+CPU seconds per part): element Hessians ~25 %, energy and gradient evaluations (line search, residual)
+~23 %, Cholesky factorisations ~17 % and solves ~6 %, assembly ~12 %, mesh ~11 %.
 The start is flat plus a deterministic out-of-plane perturbation (a dome, and a crease along the
 interfaces) whose sign -- up or down -- is the caller's choice; the solve is exactly mirror
 symmetric in it. No dynamics.

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import pickle
+import threading
 
 import numpy as np
 import pytest
@@ -77,4 +78,12 @@ def test_one_core_a_short_job_or_one_worker_runs_here(monkeypatch):
     monkeypatch.setattr(workers, "cores", lambda: 2)
     assert workers.Pool(f, 2).map(_field_name, [(1,), (2,)], seconds=0.01) == [("S+", 1), ("S+", 2)]
     assert workers.Pool(f, 1).map(_field_name, [(1,), (2,)]) == [("S+", 1), ("S+", 2)]
+    release = threading.Event()
+    other = threading.Thread(target=release.wait)
+    other.start()
+    try:  # another thread running: a fork would copy it half-way, so the jobs run here
+        assert workers.Pool(f, 2).map(_field_name, [(1,), (2,)]) == [("S+", 1), ("S+", 2)]
+    finally:
+        release.set()
+        other.join()
     assert started == []

@@ -2,10 +2,10 @@
 
 The field is handed to the workers by fork (its angle is often a closure, which cannot be pickled);
 only the job arguments and results travel through pipes. Anything that keeps the pool from working
-(no fork, one core, already inside a worker process, a worker that dies, a result that does not
-pickle, an error in a job) falls back to running the jobs in this process, so the results never
-depend on the path taken. Ctrl-C and SIGTERM reach the parent, which stops the workers before it
-unwinds (the workers ignore Ctrl-C and die on SIGTERM; they write no files)."""
+(no fork, one core, already inside a worker process, other threads running, a worker that dies, a
+result that does not pickle, an error in a job) falls back to running the jobs in this process, so
+the results never depend on the path taken. Ctrl-C and SIGTERM reach the parent, which stops the
+workers before it unwinds (the workers ignore Ctrl-C and die on SIGTERM; they write no files)."""
 
 from __future__ import annotations
 
@@ -26,12 +26,15 @@ def cores() -> int:
         return os.cpu_count() or 1
 
 
-def _usable(workers: int, jobs: int) -> bool:
+def _usable(workers: int) -> bool:
+    """Whether a pool of `workers` processes can be started here."""
+    import threading
+
     return (
         workers > 1
-        and jobs > 1
         and cores() > 1
         and multiprocessing.parent_process() is None  # a worker of another pool: no second level
+        and threading.active_count() == 1  # a fork copies no other thread (nor the locks they hold)
         and "fork" in multiprocessing.get_all_start_methods()
     )
 
@@ -65,8 +68,8 @@ class Pool:
         """[fn(fld, *a) for a in jobs], in order. `seconds`: how long one such job took (None: unknown,
         assumed worth a fork); shorter than MIN_SECONDS runs here."""
         jobs = list(jobs)
-        small = seconds is not None and seconds < MIN_SECONDS
-        if small or not _usable(self.workers, len(jobs)):
+        small = len(jobs) < 2 or (seconds is not None and seconds < MIN_SECONDS)
+        if small or not (self._pool is not None or _usable(self.workers)):  # the pool has its own thread
             return [fn(self.fld, *a) for a in jobs]
         try:
             pool = self._start(len(jobs))

@@ -311,90 +311,94 @@ ARMS = ("+x", "-x", "+y", "-y")
 
 def arm_curls(p, centre_r: float = 1.5):
     """Per arm of the actuated 4-arm gripper (+x, -x, +y, -y): the radius of the circle best fitting its
-    centre line from 10 mm out to the tip, and the height of that circle's centre above the centre
-    square (mm, along z: < 0 the arm curls down, towards a ball under the centre)."""
+    centre line from 10 mm out to the tip, and the arm's mean height (its part beyond 8 mm from the
+    centre) above the centre square (mm: < 0 the arm hangs down, towards a ball under the centre)."""
     P, X = p.mesh.points, p.result.X
     c = X[np.hypot(*P.T) < centre_r].mean(axis=0)
     rows = []
     for ax, sgn in ((0, 1), (0, -1), (1, 1), (1, -1)):
         on = (np.abs(P[:, 1 - ax]) < 1.0) & (sgn * P[:, ax] >= 10.0)
-        centre, R, _, _ = measure.fit_circle(X[on])
-        rows.append((f"{'+-'[sgn < 0]}{'xy'[ax]}", R, float(centre[2] - c[2])))
+        _, R, _, _ = measure.fit_circle(X[on])
+        arm = (np.abs(P[:, 1 - ax]) < 6.0) & (sgn * P[:, ax] >= 8.0)
+        rows.append((f"{'+-'[sgn < 0]}{'xy'[ax]}", R, float(X[arm, 2].mean() - c[2])))
     return rows
+
+
+CLAW_GRADIENT = -0.2  # recipes/lce_gripper.yaml: the ball-side (bottom) face 0.2 more actuated than the top
 
 
 def holding(quick):
     print(
-        "\n## Holding test (gripper, thermal, t = 0.4, self-contact, 1.6 mm mesh, centre held within 1.5 mm)"
+        "\n## Holding test (gripper, thermal, t = 0.4, self-contact, 1.6 mm mesh, centre held within 1.5 mm,"
+        " max 400 Newton iterations per load step)"
     )
+    from fabkit.shell.predict import Actions
+
+    h = 1.6
+    print("free actuation (no ball), g = simulate.actuation_gradient (top-face stimulus minus bottom's):")
+    print(f"{'g':>6s} {'converged':>9s} {'CPU s':>6s} " + " ".join(f"{a:>14s}" for a in ARMS) + "  same side")
+    for g in (0.0, CLAW_GRADIENT) if quick else (0.0, -0.05, -0.1, CLAW_GRADIENT, 0.2):
+        a = Actions(self_contact=True, pin=(0, 0, 1.5))
+        opts = dict(mesh_size=h, actions=a, max_newton=400, actuation_gradient=g)
+        p, s, cpu = cpu_timed(predict, gripper(*THERMAL), *THERMAL, 0.4, 1.0, **opts)
+        rows = arm_curls(p)
+        arms = " ".join(f"{R:6.2f} / {z:+5.1f}" for _, R, z in rows)
+        side = "down" if all(z < 0 for *_, z in rows) else "up" if all(z > 0 for *_, z in rows) else "mixed"
+        print(f"{g:+6.2f} {p.result.success!s:>9s} {cpu:6.1f} {arms}  {side}")
+    print("(per arm: curl radius mm / mean height of the arm beyond 8 mm above the centre square mm)")
+    print(
+        "\nball under the centre square during actuation, then pulled away from the centre until it escapes"
+        " (frictionless: 8 steps over 2 R; with friction mu: 12 steps over 3 mm, where the grip peaks);"
+        " wrap: how far round the ball from its top the sheet reaches (within t of it); a frictionless"
+        " grip needs wrap > 90 deg"
+    )
+    head = ("g", "ball R mm", "mu", "converged", "wrap deg", "press N", "start N", "peak N", "held g")
+    head += ("x own wt",)
+    head += ("mu min", "mu for 40x", "states")
+    print(" ".join(f"{x:>9s}" for x in head) + f" {'CPU s':>7s}  ramp")
+    cases = ((CLAW_GRADIENT, 7.5, 0.0),)
+    if not quick:
+        cases = ((0.0, 7.5, 0.0), *cases, (CLAW_GRADIENT, 6.0, 0.0), (CLAW_GRADIENT, 7.5, 0.5))
+        cases += ((CLAW_GRADIENT, 7.5, 1.0),)
+    for g, R, mu in cases:
+        c0 = time.process_time()
+        row, message = _holding_row(g, R, h, mu)
+        print(" ".join(f"{x:>9s}" for x in row) + f" {time.process_time() - c0:7.1f}  {message}")
+    print(
+        "(start N < 0: the sheet pushes the ball away; press N: the contact forces' magnitudes on the ball"
+        " after actuation, summed: a Coulomb friction mu can add at most mu x press to the hold"
+        " (the mu > 0 rows simulate it); mu min = cot(wrap): below it no contact's friction can outweigh"
+        " the push of its normal force away from the sheet; mu for 40x: the mu the press bound needs for"
+        " 40x the sheet's own weight, as the paper's 0.48 g gripper lifts)"
+    )
+
+
+def _holding_row(g: float, R: float, h: float, mu: float) -> tuple:
+    """One holding test: the gripper actuated over a ball of radius R, which is then pulled out (with
+    friction mu, only 3 mm: the grip peaks within a millimetre)."""
     from fabkit.shell.contact import node_areas
     from fabkit.shell.experiments import Ramp, pressing_force, run_ramp, wrap_angle
     from fabkit.shell.predict import Actions
 
-    h = 1.6
-    print("free actuation (no ball) of the thermal print at a fraction f of the thermal stretches:")
-    print(
-        f"{'f':>5s} {'lambdas':>13s} {'converged':>9s} {'CPU s':>6s} " + " ".join(f"{a:>14s}" for a in ARMS)
+    a = Actions(self_contact=True, sphere=(0.0, 0.0, -(R + 0.25), R), pin=(0.0, 0.0, 1.5))
+    p = predict(
+        gripper(*THERMAL), *THERMAL, 0.4, 1.0, mesh_size=h, actions=a, max_newton=400, actuation_gradient=g
     )
-    for frac in (1.0, 0.5, 0.25):
-        lam = (1 - frac * (1 - THERMAL[0]), 1 + frac * (THERMAL[1] - 1))
-        a = Actions(self_contact=True, pin=(0, 0, 1.5))
-        p, s, cpu = cpu_timed(predict, gripper(*THERMAL), *lam, 0.4, 1.0, mesh_size=h, actions=a)
-        arms = " ".join(f"{R:6.2f} / {z:+5.1f}" for _, R, z in arm_curls(p))
-        print(f"{frac:5.2f} {lam[0]:6.3f},{lam[1]:6.3f} {p.result.success!s:>9s} {cpu:6.1f} {arms}")
-    print(
-        "(per arm: curl radius mm / height of the curl's centre above the centre square mm: < 0 curls down)"
-    )
-    print(
-        "\nball under the centre square during actuation, then pulled away from the centre until it escapes"
-        " (frictionless); wrap: how far round the ball from its top the sheet reaches (within t of it);"
-        " a frictionless grip needs wrap > 90 deg"
-    )
-    head = (
-        "ball R mm",
-        "tris",
-        "converged",
-        "wrap deg",
-        "press N",
-        "start N",
-        "peak N",
-        "held g",
-        "x own wt",
-    )
-    head += ("mu min", "mu for 40x", "states")
-    print(" ".join(f"{x:>9s}" for x in head) + f" {'s':>7s}  ramp")
-    for R in (7.5,) if quick else (4.5, 6.0, 7.5):
-        t0 = time.perf_counter()
-        a = Actions(self_contact=True, sphere=(0.0, 0.0, -(R + 0.25), R), pin=(0.0, 0.0, 1.5))
-        p = predict(gripper(*THERMAL), *THERMAL, 0.4, 1.0, mesh_size=h, actions=a)
-        ball = p.external.contact.obstacles[0]
-        start = type(ball)(ball.centre.copy(), ball.radius)
-        press = pressing_force(p.external.contact, p.result.X, ball)
-        c = run_ramp(p, *THERMAL, 1.0, Ramp("sphere", 2 * R, 8, hold=(0.0, 0.0, 1.5)), p.external)
-        wrap = wrap_angle(p.result.X, start, c.direction, 0.4)
-        own = 1.2 * float(node_areas(p.mesh.points, p.mesh.triangles).sum()) * 0.4 * 1e-3  # g
-        peak = float(c.force[c.peak])
-        held = max(peak, 0.0) / 9.81 * 1e3
-        row = (
-            f"{R:g}",
-            str(len(p.mesh.triangles)),
-            str(p.result.success),
-            f"{wrap:.0f}",
-            f"{press:.4f}",
-            f"{c.force[0]:.4f}",
-        )
-        mu40 = 40 * own * 1e-3 * 9.81 / press if press > 0 else float("inf")
-        mu_min = 1 / np.tan(np.radians(wrap))
-        row += (f"{peak:.4f}", f"{held:.3f}", f"{held / own:.2f}", f"{mu_min:.2f}", f"{mu40:.2f}")
-        row += (str(len(c.force)),)
-        print(" ".join(f"{x:>9s}" for x in row) + f" {time.perf_counter() - t0:7.1f}  {c.message}")
-    print(
-        "(start N < 0: the sheet pushes the ball away; press N: the contact forces' magnitudes on the ball"
-        " after actuation, summed: a Coulomb friction mu could add at most mu x press to the hold"
-        " (not simulated); mu min = cot(wrap): below it no contact's friction can outweigh the push of its"
-        " normal force away from the sheet; mu for 40x: the mu the press bound needs for 40x the sheet's"
-        " own weight, as the paper's 0.48 g gripper lifts)"
-    )
+    ball = p.external.contact.obstacles[0]
+    start = type(ball)(ball.centre.copy(), ball.radius)
+    press = pressing_force(p.external.contact, p.result.X, ball)
+    distance, steps = (3.0, 12) if mu else (2 * R, 8)
+    ramp = Ramp("sphere", distance, steps, hold=(0.0, 0.0, 1.5), max_newton=400, friction=mu)
+    c = run_ramp(p, *THERMAL, 1.0, ramp, p.external)
+    wrap = wrap_angle(p.result.X, start, c.direction, 0.4)
+    own = 1.2 * float(node_areas(p.mesh.points, p.mesh.triangles).sum()) * 0.4 * 1e-3  # g
+    peak = float(c.force[c.peak])
+    held = max(peak, 0.0) / 9.81 * 1e3
+    mu40 = 40 * own * 1e-3 * 9.81 / press if press > 0 else float("inf")
+    row = (f"{g:+g}", f"{R:g}", f"{mu:g}", str(p.result.success), f"{wrap:.0f}", f"{press:.4f}")
+    row += (f"{c.force[0]:.4f}",)
+    row += (f"{peak:.4f}", f"{held:.3f}", f"{held / own:.2f}", f"{1 / np.tan(np.radians(wrap)):.2f}")
+    return row + (f"{mu40:.2f}", str(len(c.force))), c.message
 
 
 def main(argv=None):

@@ -4,8 +4,9 @@ goes: the director pattern evaluated by the streamline integration, the rest of 
 (steering, outline tests, bookkeeping), stamping accepted paths into the distance raster, the
 outline distance raster, the farthest-point seed search, and everything else (cutting, method
 choice, simplification, ordering). Each case is sliced twice: in one process (wall, CPU and the
-breakdown) and with the independent slices in `--workers` processes (wall, and CPU of all
-processes; the breakdown is of one process only, so it is not shown). Wall time grows when other
+breakdown) and with the independent slices in `--workers` processes, this one too (the default
+SliceSettings.workers: wall, and CPU of all processes; the breakdown would be of one process only,
+so it is not shown). Wall time grows when other
 processes share the cores.
 
     python benchmarks/bench_slicer_speed.py [CASE ...] [--workers N]   (N = 1: one process only)
@@ -102,7 +103,7 @@ def cases():
     return out
 
 
-def main(selected=(), workers=2):
+def main(selected=(), workers=3):
     import scipy.ndimage  # noqa: F401  (imports outside the timing)
     import shapely  # noqa: F401
 
@@ -128,6 +129,6 @@ def main(selected=(), workers=2):
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("cases", nargs="*", help="S+ S- A+ A- gripper 'radial disk' (default: all)")
-    ap.add_argument("--workers", type=int, default=2, help="processes of the second run (1: no second run)")
+    ap.add_argument("--workers", type=int, default=3, help="processes of the second run (1: no second run)")
     args = ap.parse_args()
     main(args.cases, args.workers)

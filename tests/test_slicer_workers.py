@@ -29,7 +29,7 @@ def _same(a, b) -> bool:
 
 @pytest.fixture
 def every_job_forks(monkeypatch):
-    monkeypatch.setattr(workers, "MIN_SECONDS", 0.0)
+    monkeypatch.setattr(workers, "MIN_CELLS", 0.0)
     monkeypatch.setattr(workers, "cores", lambda: 2)
 
 
@@ -38,8 +38,8 @@ def test_worker_processes_give_the_paths_of_one_process(every_job_forks, monkeyp
     here = slicer.slice_field(f, _cfg(1))
     told, started, start = [], [], workers.Pool._start
     monkeypatch.setattr(workers.Pool, "_start", lambda self, n: started.append(n) or start(self, n))
-    there = slicer.slice_field(f, _cfg(2), progress=told.append)
-    assert started == [2, 3]  # the candidates, then the staggered layers, in worker processes
+    there = slicer.slice_field(f, _cfg(3), progress=told.append)
+    assert started == [2, 2]  # the candidates, then the staggered layers: one here, two in workers
     assert _same(here, there) and here.iterations == there.iterations
     assert here.settings.method == there.settings.method
     assert len(told) == 4 and told[-1].startswith("layer 4 of 4")
@@ -61,28 +61,29 @@ def test_the_pool_hands_the_field_over_by_fork_and_falls_back_here(every_job_for
     f = strip("S+", 1.0, 2.0)
     with pytest.raises(Exception):
         pickle.dumps(f.angle)  # a closure: only fork can hand it over
-    with workers.Pool(f, 2) as pool:
+    with workers.Pool(f, 3) as pool:
         assert pool.map(_field_name, [(1,), (2,), (3,)]) == [("S+", 1), ("S+", 2), ("S+", 3)]
-        out = pool.map(_unpicklable, [(1,), (2,)])
-        assert [g() for g in out] == [1, 2] and pool.workers == 1  # ran here, and stays here
-    with workers.Pool(f, 2) as pool, pytest.raises(ParameterError, match="job 1"):
-        pool.map(_fails, [(1,), (2,)])  # a job's own error comes from the run here
+        out = pool.map(_unpicklable, [(1,), (2,), (3,)])
+        assert [g() for g in out] == [1, 2, 3] and pool.workers == 1  # ran here, and stays here
+    for k in (1, 2):  # a job's own error, here or in a worker (then from the run here)
+        with workers.Pool(f, 3) as pool, pytest.raises(ParameterError, match=f"job {k}"):
+            pool.map(_fails, [(k,), (k,)])
 
 
-def test_one_core_a_short_job_or_one_worker_runs_here(monkeypatch):
+def test_one_core_a_small_shape_or_one_process_runs_here(monkeypatch):
     f = strip("S+", 1.0, 2.0)
     started = []
     monkeypatch.setattr(workers.Pool, "_start", lambda self, n: started.append(n))
     monkeypatch.setattr(workers, "cores", lambda: 1)
     assert workers.Pool(f, 2).map(_field_name, [(1,), (2,)]) == [("S+", 1), ("S+", 2)]
     monkeypatch.setattr(workers, "cores", lambda: 2)
-    assert workers.Pool(f, 2).map(_field_name, [(1,), (2,)], seconds=0.01) == [("S+", 1), ("S+", 2)]
+    assert not workers.worth_forking(f, 0.25) and workers.worth_forking(strip("S+"), 0.2)
     assert workers.Pool(f, 1).map(_field_name, [(1,), (2,)]) == [("S+", 1), ("S+", 2)]
     release = threading.Event()
     other = threading.Thread(target=release.wait)
     other.start()
     try:  # another thread running: a fork would copy it half-way, so the jobs run here
-        assert workers.Pool(f, 2).map(_field_name, [(1,), (2,)]) == [("S+", 1), ("S+", 2)]
+        assert workers.Pool(f, 3).map(_field_name, [(1,), (2,)]) == [("S+", 1), ("S+", 2)]
     finally:
         release.set()
         other.join()

@@ -43,7 +43,7 @@ from fabkit.lce.slicer.placement import place, place_streamlines
 from fabkit.lce.slicer.polyline import even_points, path_length, resample, simplify
 from fabkit.lce.slicer.seeding import edge_seeds, shift_seeds
 from fabkit.lce.slicer.tracing import trace
-from fabkit.lce.slicer.workers import Pool
+from fabkit.lce.slicer.workers import Pool, worth_forking
 from fabkit.results import Outcome
 
 __all__ = [
@@ -100,7 +100,7 @@ class SliceSettings:
     auto_ends: tuple = (0.3, 1.3, 1.5)
     auto_margin: float = 0.92  # method 'auto': that variant is kept below this share of the best other
     gap: float = 0.0  # evenly_spaced: a front line also stops where its two neighbours are < gap * d apart
-    workers: int = 2  # processes for the independent slices (method candidates, staggered layers); 1: here
+    workers: int = 3  # processes (this one too) for the independent slices (candidates, layers); 1: here
     end_reach: float = 0.0  # line ends moved by up to this many d to lower the objective (`ends`; 0: off)
     end_overhang: bool = False  # those ends may reach the outline itself (the printed tip past it by d/2)
 
@@ -131,8 +131,8 @@ def slice_field(fld, cfg: SliceSettings, progress=None) -> Toolpaths:
     gaps fall under another's lines; a field seeded from neither is seeded that far beside the
     first layer's paths instead). `progress(msg)`, when given, is told each layer sliced."""
     t0 = time.perf_counter()
-    with Pool(fld, cfg.workers) as pool:
-        cfg, raw, rounds, took = _first_layer(fld, cfg, pool)
+    with Pool(fld, cfg.workers if worth_forking(fld, cfg.line_width) else 1) as pool:
+        cfg, raw, rounds = _first_layer(fld, cfg, pool)
         first = [simplify(p, cfg.tolerance) for p in raw]
         distinct = [first]
         _tell(progress, cfg, distinct, t0)
@@ -143,7 +143,7 @@ def slice_field(fld, cfg: SliceSettings, progress=None) -> Toolpaths:
             _tell(progress, cfg, distinct, t0)
         elif cfg.layer_mode == "stagger":
             jobs = [(cfg, phase, first) for phase in STAGGER[1 : cfg.layers]]
-            for raw, more in pool.map(_staggered, jobs, seconds=took):
+            for raw, more in pool.map(_staggered, jobs):
                 distinct.append([simplify(p, cfg.tolerance) for p in raw])
                 rounds += more
                 _tell(progress, cfg, distinct, t0)
@@ -176,27 +176,23 @@ def auto_candidates(cfg):
 
 
 def _first_layer(fld, cfg, pool):
-    """(settings with the method resolved, the first layer's paths, rounds, seconds of one slice).
-    Method 'auto' slices the first layer with every candidate (`auto_candidates`: the first here,
-    the others in `pool`) and keeps the one with the lowest Vector Slicer objective (path_quality,
-    on a raster of `choose_grid` line widths); a tie keeps the first. The front ending its lines by
-    the gap width must score below `auto_margin` of the others: one coarse first layer does not show
-    the overlap its ends stack through the layers."""
-    t0 = time.perf_counter()
+    """(settings with the method resolved, the first layer's paths, rounds). Method 'auto' slices the
+    first layer with every candidate (`auto_candidates`, side by side in `pool`) and keeps the one
+    with the lowest Vector Slicer objective (path_quality, on a raster of `choose_grid` line
+    widths); a tie keeps the first. The front ending its lines by the gap width must score below
+    `auto_margin` of the others: one coarse first layer does not show the overlap its ends stack
+    through the layers."""
     if cfg.method != "auto":
-        return (cfg, *place(fld, cfg), time.perf_counter() - t0)
+        return (cfg, *place(fld, cfg))
     cands = auto_candidates(cfg)
-    scored = [_scored(fld, cands[0], cfg)]
-    took = time.perf_counter() - t0
-    scored += pool.map(_scored, [(c, cfg) for c in cands[1:]], seconds=took)
     best, rounds = None, 0
-    for c, (score, raw, n) in zip(cands, scored):
+    for c, (score, raw, n) in zip(cands, pool.map(_scored, [(c, cfg) for c in cands])):
         rounds += n
         if c.gap > cfg.gap:
             score /= cfg.auto_margin
         if best is None or score < best[0]:
             best = (score, c, raw)
-    return best[1], best[2], rounds, took
+    return best[1], best[2], rounds
 
 
 def _scored(fld, c, cfg):

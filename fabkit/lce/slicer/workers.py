@@ -13,7 +13,7 @@ import multiprocessing
 import os
 import signal
 
-MIN_SECONDS = 0.3  # a job shorter than this (judged by one run of it) is not worth a fork
+MIN_CELLS = 1000  # a domain of fewer line-width squares slices too fast to be worth a fork
 
 _FIELD = None  # the field of the running pool, inherited by its workers at fork
 
@@ -27,7 +27,7 @@ def cores() -> int:
 
 
 def _usable(workers: int) -> bool:
-    """Whether a pool of `workers` processes can be started here."""
+    """Whether worker processes can be forked here (`workers`: processes in all, this one too)."""
     import threading
 
     return (
@@ -50,10 +50,15 @@ def _call(fn, args):
     return fn(_FIELD, *args)
 
 
+def worth_forking(fld, line_width: float) -> bool:
+    """Whether slicing `fld` takes long enough to gain from worker processes."""
+    return fld.domain.area >= MIN_CELLS * line_width * line_width
+
+
 class Pool:
-    """Runs fn(fld, *args) for lists of argument tuples, in up to `workers` forked processes when
-    that is possible and worth it, else here; the processes are started at the first parallel map
-    and stopped by close() (use as a context manager)."""
+    """Runs fn(fld, *args) for lists of argument tuples in up to `workers` processes: this one and
+    forked ones (at most one per core), or only this one when forking is not possible; the
+    processes are started at the first parallel map and stopped by close() (a context manager)."""
 
     def __init__(self, fld, workers: int):
         self.fld, self.workers, self._pool = fld, workers, None
@@ -64,27 +69,35 @@ class Pool:
     def __exit__(self, kind, exc, tb):
         self.close(kill=exc is not None)
 
-    def map(self, fn, jobs, seconds=None):
-        """[fn(fld, *a) for a in jobs], in order. `seconds`: how long one such job took (None: unknown,
-        assumed worth a fork); shorter than MIN_SECONDS runs here."""
+    def map(self, fn, jobs):
+        """[fn(fld, *a) for a in jobs], in order: the first job here while the workers run the others."""
         jobs = list(jobs)
-        small = len(jobs) < 2 or (seconds is not None and seconds < MIN_SECONDS)
-        if small or not (self._pool is not None or _usable(self.workers)):  # the pool has its own thread
+        if len(jobs) < 2 or not (self._pool is not None or _usable(self.workers)):  # the pool has a thread
             return [fn(self.fld, *a) for a in jobs]
         try:
-            pool = self._start(len(jobs))
-            return [f.result() for f in [pool.submit(_call, fn, a) for a in jobs]]
-        except Exception:  # noqa: BLE001 -- any failure: the same jobs here (a real error recurs here)
-            self.close(kill=True)
-            self.workers = 1
-            return [fn(self.fld, *a) for a in jobs]
+            pool = self._start(len(jobs) - 1)
+            futures = [pool.submit(_call, fn, a) for a in jobs[1:]]
+        except Exception:  # noqa: BLE001 -- no pool: every job here
+            return self._here(fn, jobs)
+        first = fn(self.fld, *jobs[0])  # its own error propagates (the context manager stops the workers)
+        try:
+            return [first] + [f.result() for f in futures]
+        except Exception:  # noqa: BLE001 -- any failure: those jobs here (a job's own error recurs here)
+            return [first] + self._here(fn, jobs[1:])
+
+    def _here(self, fn, jobs):
+        """The jobs in this process, the pool stopped for good."""
+        self.close(kill=True)
+        self.workers = 1
+        return [fn(self.fld, *a) for a in jobs]
 
     def _start(self, jobs: int):
+        """The pool, started for `jobs` jobs if not running yet."""
         from concurrent.futures import ProcessPoolExecutor
 
         if self._pool is None:
             ctx = multiprocessing.get_context("fork")
-            n = min(self.workers, cores(), jobs)
+            n = min(self.workers - 1, cores(), jobs)
             self._pool = ProcessPoolExecutor(
                 n, mp_context=ctx, initializer=_init_worker, initargs=(self.fld,)
             )

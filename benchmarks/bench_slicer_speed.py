@@ -6,8 +6,9 @@ outline distance raster, the farthest-point seed search, and everything else (cu
 choice, simplification, ordering). Each case is sliced twice: in one process (wall, CPU and the
 breakdown) and with the independent slices in `--workers` processes, this one too (the default
 SliceSettings.workers: wall, and CPU of all processes; the breakdown would be of one process only,
-so it is not shown). Wall time grows when other
-processes share the cores.
+so it is not shown). Wall time grows when other processes share the cores; the workers shorten it
+only when cores are free (with the kernel's autogroup scheduling, all processes of one session
+share that session's slice of a busy machine).
 
     python benchmarks/bench_slicer_speed.py [CASE ...] [--workers N]   (N = 1: one process only)
 """

@@ -15,18 +15,25 @@ director: {grid: 0.1}
 stages: [director, toolpath, gcode, simulate]
 # simulate: self-contact (the arms must not pass through each other) and the holding test: the gripper,
 # held at its centre, actuates over a 15 mm ball of cork-like density 0.24 g/cm^3 under its centre
-# square; the ball is then pulled away from the centre until it escapes. simulate.held_weight reports
-# the largest weight held (frictionless contact: the grip holds only by geometry) and its ratio to the
-# gripper's own weight (the paper's gripper weighs 0.48 g and lifts ~40x that), how far round the ball
-# the sheet reaches (wrap_deg: a frictionless grip needs > 90) and the arms' summed pressing force (a
-# friction mu could add at most mu times it). Here the held weight is 0: the arms, whose free curl
-# radius is ~3 mm at full actuation, roll into tubes beside the centre square and reach ~65 deg round
-# the ball (benchmarks/bench_shell.py --only holding).
-# Mesh 1.6 mm (~1.6k triangles): with self-contact and the ball, 1.2 and 0.8 mm did not converge in 200
-# Newton iterations.
+# square; the ball is then pulled 1.5 mm away from the centre (the grip peaks at 0.75 mm). The heat lamp
+# warms one face more than the other (SI: lamp 30 deg from vertical, black-painted sheet), so the
+# actuation differs through the thickness: actuation_gradient -0.2 takes the ball-side (bottom) face's
+# stimulus 10 % above the mid-surface's and the top's 10 % below. The sheet curls towards its more
+# actuated face, and all four arms hang down round the ball: a claw (without the gradient two arms go up
+# and two down; at -0.05 and -0.1 one still goes up: benchmarks/bench_shell.py --only holding). The
+# arms, whose free curl radius is ~3.3 mm at full actuation, roll into tubes round the top of the ball
+# and reach ~83 deg round it, short of the 90 deg a frictionless grip needs (frictionless, the ball is
+# pushed out: 0 g held). ramp.friction 1.0: Coulomb friction of a rubbery sheet on cork, of order 1 (the
+# paper gives none; with 0.5 the grip holds ~0.1 g). simulate.held_weight reports the largest weight held
+# and its ratio to the gripper's own weight (the paper's gripper weighs 0.48 g and lifts ~40x that),
+# wrap_deg and the arms' summed pressing force.
+# Mesh 1.6 mm (~1.6k triangles) keeps director + simulate within a minute; the arms closing on the ball
+# take ~200 Newton iterations in the last load step, hence max_newton 400.
 simulate:
   mesh_size: 1.6
+  max_newton: 400
+  actuation_gradient: -0.2
   self_contact: true
   obstacles: {sphere: [0, 0, -7.75, 7.5]}
   loads: {pin: [0, 0, 1.5]}
-  ramp: {move: sphere, hold: [0, 0, 1.5], distance: 10.0, steps: 5, object_density: 0.24}
+  ramp: {move: sphere, hold: [0, 0, 1.5], distance: 1.5, steps: 6, object_density: 0.24, friction: 1.0}

@@ -80,3 +80,37 @@ def test_a_face_stretch_must_stay_positive():
     with pytest.raises(ParameterError) as e:
         predict(_uniform(0.0, 1.0, 3.0), 0.5, 1.3, 0.2, 1.0, mesh_size=1.0, actuation_gradient=2.5)
     assert e.value.name == "actuation_gradient"
+
+
+def test_gripper_arms_curl_to_the_more_actuated_face_whatever_the_start():
+    """The thermal gripper (2 mm mesh, centre pinned): without a gradient the start perturbation's sign
+    picks the side the arms hang to (the solve is mirror symmetric); with the bottom face 0.2 more
+    actuated all four arms hang down from either start: a claw."""
+    from shell_patterns import gripper
+
+    from fabkit.shell.predict import Actions
+
+    def heights(g, start):
+        a = Actions(pin=(0.0, 0.0, 1.5))
+        p = predict(
+            gripper(0.5, 1.33),
+            0.5,
+            1.33,
+            0.4,
+            1.0,
+            mesh_size=2.0,
+            actions=a,
+            actuation_gradient=g,
+            perturbation=start,
+            max_newton=400,
+        )
+        assert p.result.success
+        P, X = p.mesh.points, p.result.X
+        c = X[np.hypot(*P.T) < 1.5, 2].mean()
+        arms = [(np.abs(P[:, 1 - ax]) < 6.0) & (sgn * P[:, ax] >= 8.0) for ax in (0, 1) for sgn in (1, -1)]
+        return np.array([X[arm, 2].mean() - c for arm in arms])
+
+    up, down = heights(0.0, -1e-2), heights(0.0, 1e-2)
+    assert np.allclose(up, -down, atol=1e-6)
+    for start in (1e-2, -1e-2):
+        assert np.all(heights(-0.2, start) < -1.0)

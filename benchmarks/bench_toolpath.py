@@ -2,7 +2,8 @@
 (30 x 10 mm, two 5 mm arc strips, 0.20 mm lines), measured by this file's own rasteriser (exact
 point-to-segment distances on an offset grid, not the slicer's bookkeeping nor path_quality).
 
-    python benchmarks/bench_toolpath.py [--quick | --patterns [--alternate] [CASE ...] [KEY=VALUE ...]]
+    python benchmarks/bench_toolpath.py [--quick | --patterns [--alternate] [CASE ...] [KEY=VALUE ...]
+                                         | --tradeoff [CASE ...]]
 
 Prints: the figures against the targets and Vector Slicer (default method and the
 evenly_spaced front), the whole S+ recipe time
@@ -301,6 +302,49 @@ def patterns_table(cases=None, alternate=False, **kw):
             print(vs_anchor_row(name), flush=True)
 
 
+TRADE_RATIOS = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
+
+
+def tradeoff_table(cases=None):
+    """The gap-against-overlap trade-off of the line ends, per pattern, measured with this file's
+    rasteriser: layer 1 as method auto places it without the end pass, then its ends moved by the
+    objective with the gain of a gap cell closed scaled by RATIO against the cost of an overlap cell
+    made (trims may open gaps; reach 3 line widths): the curve those points trace, its lowest
+    objective, and the default end pass (reach 1.5, no trim opening a gap) inside the inset outline
+    and run on to the outline (end_overhang)."""
+    from fabkit.lce.slicer.ends import tune_ends
+
+    print("\nline-end trade-off, layer 1 at 0.20 mm (own rasteriser)")
+    print(f"{'case':<34} {'cover%':>7} {'ovl%':>7} {'err':>6} {'paths':>5} {'VS obj':>8}")
+    for name, make in pattern_fields():
+        if cases and name not in cases:
+            continue
+        fld = make()
+        tp = slicer.slice_field(fld, slice_settings(D, 1, end_reach_widths=0.0))
+        cfg, base = tp.settings, tp.layers[0]
+        inset = fld.domain.buffer(-cfg.inset * D)
+
+        def ends(poly, reach, **kw):
+            return tune_ends(fld, poly, base, D, cfg.step, reach * D, reach * D, cfg.min_length, **kw)
+
+        rows = [(f"{name} {cfg.method}{' gap' if cfg.gap else ''}, no end pass", base)]
+        rows += [(f"  ratio {r:g}", ends(inset, 3.0, ratio=r, keep_cover=False)) for r in TRADE_RATIOS]
+        rows.append(("  default end pass", ends(inset, 1.5)))
+        rows.append(("  default end pass, end_overhang", ends(fld.domain, 1.5)))
+        best = None
+        for label, paths in rows:
+            cov, ovl = raster_bands(fld.domain, paths, D, D / 10)
+            obj = vs_objective(cov, ovl, fld, paths)
+            me = angle_figures(fld, paths)[0]
+            if label.startswith("  ratio") and (best is None or obj < best[0]):
+                best = (obj, label.strip())
+            print(
+                f"{label:<34} {100 * cov:7.2f} {100 * ovl:7.2f} {me:6.2f} {len(paths):5d} {obj:8.5f}",
+                flush=True,
+            )
+        print(f"  lowest objective on the curve: {best[0]:.5f} ({best[1]})", flush=True)
+
+
 def main(quick=False):
     fld = strip("S+")
     band = lambda x, y: np.abs(y) >= 4.0  # the 1 mm bands next to the free edges y = +-5
@@ -353,7 +397,9 @@ def main(quick=False):
 
 
 if __name__ == "__main__":
-    if "--patterns" in sys.argv:
+    if "--tradeoff" in sys.argv:
+        tradeoff_table(sys.argv[sys.argv.index("--tradeoff") + 1 :])
+    elif "--patterns" in sys.argv:
         args = sys.argv[sys.argv.index("--patterns") + 1 :]
         kw = dict(a.split("=", 1) for a in args if "=" in a)  # toolpath settings: key=value
         kw = {k: v.lower() == "true" if v.lower() in ("true", "false") else float(v) for k, v in kw.items()}

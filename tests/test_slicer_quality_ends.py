@@ -94,3 +94,21 @@ def test_ends_may_run_on_to_the_outline():
     for p, margin in zip(points, (0.5 * D - 1e-3, -1e-9)):  # inside the inset outline / the outline
         x, y = p[:, 0], p[:, 1]
         assert min(x.min(), y.min(), 4 - x.max(), 2 - y.max()) >= margin
+
+
+def test_auto_judges_the_first_two_staggered_layers():
+    f = strip("S-", 2.0, 4.0)
+    d = 0.25
+    cfg = slice_settings(d, 2)
+    auto = slicer.slice_field(f, cfg)
+    cands = slicer.auto_candidates(cfg)
+    score = []
+    for c in cands:
+        tp = slicer.slice_field(f, c)
+        if c == auto.settings:  # the second layer auto sliced while judging is the one kept
+            for a, b in zip(auto.layers, tp.layers):
+                assert len(a) == len(b) and all(np.array_equal(p, q) for p, q in zip(a, b))
+        handicap = cfg.auto_margin if c.gap > 0 else 1.0
+        objective = [pq.layer_quality(f, lay, d, 0.25)["vs_objective"] for lay in tp.layers]
+        score.append(np.mean(objective) / handicap)
+    assert score[cands.index(auto.settings)] == pytest.approx(min(score), rel=1e-9)

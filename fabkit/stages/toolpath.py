@@ -58,7 +58,8 @@ class Settings:
         "auto",
         choices=("auto", "interface", "evenly_spaced"),
         doc="interface: seed along the interfaces; evenly_spaced: grow a Jobard-Lefer front of lines one "
-        "spacing apart; auto: slice the first layer both ways, keep the lower Vector Slicer objective",
+        "spacing apart; auto: slice the first layer (staggered: the first two) each way, keep the lowest "
+        "Vector Slicer objective",
     )
     test: float = setting(
         0.55, gt=0, hi=1.0, doc="evenly_spaced: a front line stops within test x line width of another"

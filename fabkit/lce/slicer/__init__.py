@@ -17,9 +17,9 @@ Method (farthest-point streamline placement on a distance raster):
   with `gap` > 0 a front line also ends where the space between its neighbours on both sides (the
   nearest path and the one across the line from it) is narrower than `gap` line widths, so a line
   squeezed between two others ends at the same spacing as one converging on a single neighbour;
-- method 'auto' slices the first layer with each method and with the front ending its lines by that
-  width (`auto_candidates`), and keeps the settings whose layer has the lowest Vector Slicer
-  objective (`_first_layer`); the other layers use them;
+- method 'auto' slices the first layer (with staggered layers the first two) with each method and
+  with the front ending its lines by that width (`auto_candidates`), and keeps the settings whose
+  layers have the lowest Vector Slicer objective (`_first_layer`); the other layers use them;
 - with `end_reach` > 0 every open line end is then moved along its line, traced on along the
   director or trimmed back, to where the layer's Vector Slicer terms 5 h^2 + o^2 are lowest on a
   count raster of the printed bands, never opening a gap -- `ends`;
@@ -132,7 +132,7 @@ def slice_field(fld, cfg: SliceSettings, progress=None) -> Toolpaths:
     first layer's paths instead). `progress(msg)`, when given, is told each layer sliced."""
     t0 = time.perf_counter()
     with Pool(fld, cfg.workers if worth_forking(fld, cfg.line_width) else 1) as pool:
-        cfg, raw, rounds = _first_layer(fld, cfg, pool)
+        cfg, raw, rounds, second = _first_layer(fld, cfg, pool)
         first = [simplify(p, cfg.tolerance) for p in raw]
         distinct = [first]
         _tell(progress, cfg, distinct, t0)
@@ -142,8 +142,9 @@ def slice_field(fld, cfg: SliceSettings, progress=None) -> Toolpaths:
             rounds += more
             _tell(progress, cfg, distinct, t0)
         elif cfg.layer_mode == "stagger":
-            jobs = [(cfg, phase, first) for phase in STAGGER[1 : cfg.layers]]
-            for raw, more in pool.map(_staggered, jobs):
+            done = [second] if second is not None else []  # sliced already by method 'auto'
+            jobs = [(cfg, phase, first) for phase in STAGGER[1 + len(done) : cfg.layers]]
+            for raw, more in [*done, *pool.map(_staggered, jobs)]:
                 distinct.append([simplify(p, cfg.tolerance) for p in raw])
                 rounds += more
                 _tell(progress, cfg, distinct, t0)
@@ -176,32 +177,41 @@ def auto_candidates(cfg):
 
 
 def _first_layer(fld, cfg, pool):
-    """(settings with the method resolved, the first layer's paths, rounds). Method 'auto' slices the
-    first layer with every candidate (`auto_candidates`, side by side in `pool`) and keeps the one
-    with the lowest Vector Slicer objective (path_quality, on a raster of `choose_grid` line
-    widths); a tie keeps the first. The front ending its lines by the gap width must score below
-    `auto_margin` of the others: one coarse first layer does not show the overlap its ends stack
-    through the layers."""
+    """(settings with the method resolved, the first layer's paths, rounds, the second staggered
+    layer's (paths, rounds) or None). Method 'auto' slices the first layer -- and with staggered
+    layers the second -- with every candidate (`auto_candidates`, side by side in `pool`) and keeps
+    the one with the lowest Vector Slicer objective (path_quality, on a raster of `choose_grid` line
+    widths; the mean of both layers); a tie keeps the first. The front ending its lines by the gap
+    width must score below `auto_margin` of the others: the coarse raster does not show all the
+    overlap its ends stack through the layers."""
     if cfg.method != "auto":
-        return (cfg, *place(fld, cfg))
+        return (cfg, *place(fld, cfg), None)
     cands = auto_candidates(cfg)
     best, rounds = None, 0
-    for c, (score, raw, n) in zip(cands, pool.map(_scored, [(c, cfg) for c in cands])):
+    for c, (score, raw, n, second) in zip(cands, pool.map(_scored, [(c, cfg) for c in cands])):
         rounds += n
         if c.gap > cfg.gap:
             score /= cfg.auto_margin
         if best is None or score < best[0]:
-            best = (score, c, raw)
-    return best[1], best[2], rounds
+            best = (score, c, raw, second)
+    return best[1], best[2], rounds, best[3]
 
 
 def _scored(fld, c, cfg):
-    """(Vector Slicer objective, paths, rounds) of the first layer sliced with the candidate c."""
+    """(Vector Slicer objective, paths, rounds, second layer) of the first layer sliced with the
+    candidate c; with staggered layers the objective is the mean over the first two and the second
+    layer's (paths, rounds) comes along (else None): one layer does not show the gaps they share."""
     from fabkit.lce.path_quality import layer_quality
 
     raw, n = place(fld, c)
     paths = [simplify(p, cfg.tolerance) for p in raw]
-    return layer_quality(fld, paths, cfg.line_width, cfg.choose_grid)["vs_objective"], raw, n
+    score = layer_quality(fld, paths, cfg.line_width, cfg.choose_grid)["vs_objective"]
+    if c.layer_mode != "stagger" or c.layers < 2:
+        return score, raw, n, None
+    second = _staggered(fld, c, STAGGER[1], paths)
+    lay = [simplify(p, cfg.tolerance) for p in second[0]]
+    score2 = layer_quality(fld, lay, cfg.line_width, cfg.choose_grid)["vs_objective"]
+    return 0.5 * (score + score2), raw, n, second
 
 
 def _tell(progress, cfg, distinct, t0) -> None:

@@ -130,10 +130,13 @@ def _tune_end(counts, path, ext, gain, cost, trim, keep, keep_cover=True):
     return new, (ii, jj, covered.astype(int) - own.astype(int))
 
 
-def tune_ends(fld, poly, paths, d, step, reach, trim, min_length, grid=0.125):
+def tune_ends(fld, poly, paths, d, step, reach, trim, min_length, grid=0.125, ratio=1.0, keep_cover=True):
     """The paths with their open ends moved (see module doc): each extended along the director by at
     most `reach` or trimmed by at most `trim` (mm), never below half its length nor `min_length` plus
-    a raster cell (the simplified path stays above it); closed loops unchanged."""
+    a raster cell (the simplified path stays above it); closed loops unchanged. `ratio` scales the
+    gain of a gap cell closed against the cost of an overlap cell made, and `keep_cover` False lets a
+    trim open gaps (together they trace the gap-against-overlap trade-off of the ends,
+    benchmarks/bench_toolpath.py --tradeoff)."""
     paths = [np.asarray(p, float) for p in paths]
     open_ = [k for k, p in enumerate(paths) if len(p) >= 2 and math.hypot(*(p[0] - p[-1])) > 0.25 * d]
     if not open_:
@@ -143,12 +146,13 @@ def tune_ends(fld, poly, paths, d, step, reach, trim, min_length, grid=0.125):
     empty = float(np.sum(counts.inside & (counts.count == 0))) / n_in
     over = float(np.sum(counts.inside & (counts.count >= 2))) / n_in
     # derivatives of 5 h^2 and o^2 per cell (floors: a layer with no gap or overlap still judges both)
-    gain, cost = 10 * max(empty, 0.002), 2 * max(over, 0.01)
+    gain, cost = 10 * max(empty, 0.002) * ratio, 2 * max(over, 0.01)
     for side in (1, 0):  # last ends, then first ends (the paths reversed)
         cur = [paths[k] if side else paths[k][::-1] for k in open_]
         ext = extensions(fld, poly, cur, step, reach)
         for k, p, e in zip(open_, cur, ext):
-            res = _tune_end(counts, p, e, gain, cost, trim, max(min_length + counts.h, 0.5 * path_length(p)))
+            keep = max(min_length + counts.h, 0.5 * path_length(p))
+            res = _tune_end(counts, p, e, gain, cost, trim, keep, keep_cover)
             if res is None:
                 continue
             new, (ii, jj, delta) = res

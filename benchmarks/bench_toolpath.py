@@ -2,8 +2,10 @@
 (30 x 10 mm, two 5 mm arc strips, 0.20 mm lines), measured by this file's own rasteriser (exact
 point-to-segment distances on an offset grid, not the slicer's bookkeeping nor path_quality).
 
-    python benchmarks/bench_toolpath.py [--quick | --patterns [--alternate] [CASE ...] [KEY=VALUE ...]
-                                         | --tradeoff [CASE ...]]
+    python benchmarks/bench_toolpath.py [--quick
+        | --patterns [--alternate] [--auto] [CASE ...] [KEY=VALUE ...] | --tradeoff [CASE ...]]
+
+(--auto: the default method only; KEY=VALUE: toolpath settings for every row)
 
 Prints: the figures against the targets and Vector Slicer (default method and the
 evenly_spaced front), the whole S+ recipe time
@@ -278,11 +280,12 @@ def pattern_fields():
     return fields
 
 
-def patterns_table(cases=None, alternate=False, **kw):
+def patterns_table(cases=None, alternate=False, other=True, **kw):
     """Every pattern, 4 staggered layers: the default (method auto, the method it picked named) and
     the other method, Vector Slicer's figures below where known, measured with this file's
     rasteriser (cover, overlap, VS objective: per-layer means); `alternate`: also layer_mode
-    alternate with the default method; `kw`: toolpath settings for every row."""
+    alternate with the default method; `other` False: the default only; `kw`: toolpath settings for
+    every row."""
     print("\nevery pattern, 4 layers at 0.20 mm (own rasteriser; err, >10 %, paths, travel: layer 1)")
     if kw:
         print(f"settings: {kw}")
@@ -294,8 +297,9 @@ def patterns_table(cases=None, alternate=False, **kw):
         line, tp = stack_row(f"{name} auto", fld, **kw)
         picked = tp.settings.method + (" gap" if tp.settings.gap > 0 else "")
         print(f"{name + ' auto=' + picked:<32}" + line[32:], flush=True)
-        other = "evenly_spaced" if picked == "interface" else "interface"
-        print(stack_row(f"{name} {other}", fld, **{**kw, "method": other})[0], flush=True)
+        if other:
+            method = "evenly_spaced" if picked == "interface" else "interface"
+            print(stack_row(f"{name} {method}", fld, **{**kw, "method": method})[0], flush=True)
         if alternate:
             print(stack_row(f"{name} auto alternate", fld, layer_mode="alternate", **kw)[0], flush=True)
         if name in VS_ANCHORS:
@@ -403,8 +407,8 @@ if __name__ == "__main__":
         args = sys.argv[sys.argv.index("--patterns") + 1 :]
         kw = dict(a.split("=", 1) for a in args if "=" in a)  # toolpath settings: key=value
         kw = {k: v.lower() == "true" if v.lower() in ("true", "false") else float(v) for k, v in kw.items()}
-        cases = [a for a in args if a != "--alternate" and "=" not in a]
-        patterns_table(cases, "--alternate" in args, **kw)
+        cases = [a for a in args if not a.startswith("--") and "=" not in a]
+        patterns_table(cases, "--alternate" in args, "--auto" not in args, **kw)
     else:
         main("--quick" in sys.argv)
         if "--quick" not in sys.argv:

@@ -18,9 +18,9 @@ stages: [director, toolpath, gcode, simulate]
 # square; the ball is then pulled 1.5 mm away from the centre (the grip peaks at 0.75 mm). The heat lamp
 # warms one face more than the other (SI: lamp 30 deg from vertical, black-painted sheet), so the
 # actuation differs through the thickness: actuation_gradient -0.2 takes the ball-side (bottom) face's
-# stimulus 10 % above the mid-surface's and the top's 10 % below. The sheet curls towards its more
-# actuated face, and all four arms hang down round the ball: a claw (without the gradient two arms go up
-# and two down; at -0.05 and -0.1 one still goes up: benchmarks/bench_shell.py --only holding). The
+# stimulus 10 % above the mid-surface's and the top's 10 % below, and all four arms hang down round the
+# ball: a claw (without the gradient, at -0.05 and at +0.2 some arms go up and some down; at -0.1 all four
+# go up: benchmarks/bench_shell.py --only holding; a free strip curls towards its more actuated face). The
 # arms, whose free curl radius is ~3.3 mm at full actuation, roll into tubes round the top of the ball
 # and reach ~83 deg round it, short of the 90 deg a frictionless grip needs (frictionless, the ball is
 # pushed out: 0 g held). ramp.friction 1.0: Coulomb friction of a rubbery sheet on cork, of order 1 (the

@@ -6,7 +6,8 @@ outline distance raster, the farthest-point seed search, and everything else (cu
 choice, simplification, ordering). Each case is sliced twice: in one process (wall, CPU and the
 breakdown) and with the independent slices in `--workers` processes, this one too (the default
 SliceSettings.workers: wall, and CPU of all processes; the breakdown would be of one process only,
-so it is not shown). Wall time grows when other processes share the cores; the workers shorten it
+so it is not shown; forked even when the load average leaves no core idle, where slice_field
+would not fork). Wall time grows when other processes share the cores; the workers shorten it
 only when cores are free (with the kernel's autogroup scheduling, all processes of one session
 share that session's slice of a busy machine).
 
@@ -30,6 +31,7 @@ from toolpath_fields import slice_settings, strip  # noqa: E402
 
 from fabkit.lce import slicer  # noqa: E402
 from fabkit.lce.slicer import placement, raster, seeding  # noqa: E402
+from fabkit.lce.slicer import workers as slicer_workers  # noqa: E402
 
 LAYERS = 4
 TARGET = {"S+": 1.0, "S-": 1.0, "A+": 1.0, "A-": 1.0, "gripper": 3.0}  # s per layer
@@ -82,6 +84,8 @@ def timed_slice(fld, workers=1):
         setattr(owner, name, clock.wrap(stage, fn))
     fld = dataclasses.replace(fld, angle=clock.wrap("director", fld.angle))
     cfg = dataclasses.replace(slice_settings(0.2, LAYERS), workers=workers)
+    free = slicer_workers.free_cores
+    slicer_workers.free_cores = lambda: float(slicer_workers.cores())  # fork even on a busy machine
     try:
         t, c = time.perf_counter(), _cpu()
         slicer.slice_field(fld, cfg)
@@ -89,6 +93,7 @@ def timed_slice(fld, workers=1):
     finally:
         for (_, owner, name), fn in zip(WRAPPED, saved):
             setattr(owner, name, fn)
+        slicer_workers.free_cores = free
     return wall, cpu, clock.spent
 
 

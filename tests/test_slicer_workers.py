@@ -31,6 +31,7 @@ def _same(a, b) -> bool:
 def every_job_forks(monkeypatch):
     monkeypatch.setattr(workers, "MIN_CELLS", 0.0)
     monkeypatch.setattr(workers, "cores", lambda: 2)
+    monkeypatch.setattr(workers, "free_cores", lambda: 2.0)
 
 
 def test_worker_processes_give_the_paths_of_one_process(every_job_forks, monkeypatch):
@@ -72,13 +73,16 @@ def test_the_pool_hands_the_field_over_by_fork_and_falls_back_here(every_job_for
             pool.map(_fails, [(k,), (k,)])
 
 
-def test_one_core_a_small_shape_or_one_process_runs_here(monkeypatch):
+def test_one_core_a_busy_machine_a_small_shape_or_one_process_runs_here(monkeypatch):
     f = strip("S+", 1.0, 2.0)
     started = []
     monkeypatch.setattr(workers.Pool, "_start", lambda self, n: started.append(n))
     monkeypatch.setattr(workers, "cores", lambda: 1)
     assert workers.Pool(f, 2).map(_field_name, [(1,), (2,)]) == [("S+", 1), ("S+", 2)]
     monkeypatch.setattr(workers, "cores", lambda: 2)
+    monkeypatch.setattr(workers, "free_cores", lambda: 1.0)  # a busy machine
+    assert workers.Pool(f, 3).map(_field_name, [(1,), (2,)]) == [("S+", 1), ("S+", 2)]
+    monkeypatch.setattr(workers, "free_cores", lambda: 2.0)
     assert not workers.worth_forking(f, 0.25) and workers.worth_forking(strip("S+"), 0.2)
     assert workers.Pool(f, 1).map(_field_name, [(1,), (2,)]) == [("S+", 1), ("S+", 2)]
     release = threading.Event()

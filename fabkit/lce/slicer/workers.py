@@ -2,10 +2,11 @@
 
 The field is handed to the workers by fork (its angle is often a closure, which cannot be pickled);
 only the job arguments and results travel through pipes. Anything that keeps the pool from working
-(no fork, one core, already inside a worker process, other threads running, a worker that dies, a
-result that does not pickle, an error in a job) falls back to running the jobs in this process, so
-the results never depend on the path taken. Ctrl-C and SIGTERM reach the parent, which stops the
-workers before it unwinds (the workers ignore Ctrl-C and die on SIGTERM; they write no files)."""
+or from paying (no fork, one core, no idle core, already inside a worker process, other threads
+running, a worker that dies, a result that does not pickle, an error in a job) falls back to
+running the jobs in this process, so the results never depend on the path taken. Ctrl-C and
+SIGTERM reach the parent, which stops the workers before it unwinds (the workers ignore Ctrl-C and
+die on SIGTERM; they write no files)."""
 
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ import os
 import signal
 
 MIN_CELLS = 1000  # a domain of fewer line-width squares slices too fast to be worth a fork
+MIN_FREE = 1.5  # idle cores (this process's own included) needed to fork workers
 
 _FIELD = None  # the field of the running pool, inherited by its workers at fork
 
@@ -26,13 +28,25 @@ def cores() -> int:
         return os.cpu_count() or 1
 
 
+def free_cores() -> float:
+    """Cores left idle by the other processes (the 1-minute load average), this one not counted."""
+    try:
+        busy = os.getloadavg()[0]
+    except OSError:
+        return 0.0
+    return cores() - max(busy - 1.0, 0.0)
+
+
 def _usable(workers: int) -> bool:
-    """Whether worker processes can be forked here (`workers`: processes in all, this one too)."""
+    """Whether worker processes can be forked here (`workers`: processes in all, this one too) and
+    would have a core to run on: on a busy machine they only share this process's slice of it (and
+    cost more CPU time, measured +5 to +25 %)."""
     import threading
 
     return (
         workers > 1
         and cores() > 1
+        and free_cores() >= MIN_FREE
         and multiprocessing.parent_process() is None  # a worker of another pool: no second level
         and threading.active_count() == 1  # a fork copies no other thread (nor the locks they hold)
         and "fork" in multiprocessing.get_all_start_methods()

@@ -28,7 +28,8 @@ stages: [director, toolpath, gcode, simulate]
 # and its ratio to the gripper's own weight (the paper's gripper weighs 0.48 g and lifts ~40x that),
 # wrap_deg and the arms' summed pressing force.
 # Mesh 1.6 mm (~1.6k triangles) keeps director + simulate within a minute; the arms closing on the ball
-# take ~200 Newton iterations in the last load step, hence max_newton 400.
+# take ~200 Newton iterations in the last load step, hence max_newton 400. The held weight is not mesh
+# converged: 0.52 g here, >= 0.43 g at 1.2 mm (still rising at 1.5 mm) and 0.14 g at 0.8 mm (pulled 3 mm).
 simulate:
   mesh_size: 1.6
   max_newton: 400

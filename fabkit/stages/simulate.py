@@ -100,7 +100,14 @@ class Settings:
     edge_refine: float = setting(
         1.0, lo=0.05, hi=1, doc="edge length on the free edges, as a fraction of mesh_size"
     )
-    load_steps: int = setting(3, lo=1, hi=1000, doc="stimulus steps from 0 to 1")
+    stimulus: float = setting(
+        1.0,
+        gt=0,
+        hi=1,
+        doc="final stimulus as a fraction of full actuation: the stretches are 1 + s (lambda - 1) "
+        "(e.g. a sheet warmed short of its full thermal strain; 1 = the material's lambdas)",
+    )
+    load_steps: int = setting(3, lo=1, hi=1000, doc="stimulus steps from 0 to the final stimulus")
     tol: float = setting(1e-6, lo=1e-12, hi=1.0, doc="force tolerance: max nodal force / (mu t h)")
     step_tol: float = setting(1e-1, lo=1e-12, hi=10.0, doc="force tolerance of the intermediate load steps")
     schedules: tuple[int, ...] = setting(
@@ -211,7 +218,7 @@ def run(ctx: Run, settings: Settings) -> StageResult:
         raise SpecError("stages", "simulate needs the director stage: stages: [director, simulate]")
     field = ctx.result("director")
     st = settings
-    lp, lt = spec.lambdas()
+    lp, lt = actuated_stretches(spec.lambdas(), st.stimulus)
     mu = float(spec.material.shear_modulus)
     from fabkit.shell.predict import predict
     from fabkit.stages.toolpath import prefixed
@@ -256,13 +263,16 @@ def run(ctx: Run, settings: Settings) -> StageResult:
         "extent": [float(v) for v in (X.max(axis=0) - X.min(axis=0))],
         "folds": folds,
     }
+    if st.stimulus != 1:
+        summary["stretches"] = [lp, lt]
     if pred.contact is not None:
         summary["contact"] = _contact_summary(pred)
     if st.ramp.move != "none" and res.success:
         files += _load_ramp(ctx, st, pred, summary, (lp, lt, mu))
     elif st.ramp.move != "none":  # a ramp from a state out of equilibrium would measure nothing
         summary["load_curve"] = {"skipped": "the actuated shape did not converge: no load ramp"}
-    theory = _theory(field, pred.thickness, mu)
+    # the pattern's fold law is for the material's full stretches
+    theory = _theory(field, pred.thickness, mu) if st.stimulus == 1 else None
     if theory is not None:
         summary["theory"] = theory
         if folds:
@@ -272,6 +282,14 @@ def run(ctx: Run, settings: Settings) -> StageResult:
     if not res.success:
         summary["warning"] = "the solver did not converge; shapes are the last iterate"
     return StageResult(files, {"simulate": _finite(summary)}, pred)
+
+
+def actuated_stretches(lambdas, stimulus: float) -> tuple[float, float]:
+    """The stretches at a final stimulus s (fraction of full actuation): 1 + s (lambda - 1); s = 1 gives
+    the lambdas themselves, bit for bit."""
+    if stimulus == 1:
+        return tuple(float(v) for v in lambdas)
+    return tuple(1.0 + stimulus * (float(v) - 1.0) for v in lambdas)
 
 
 # physics parameter -> recipe key, for the shell prediction

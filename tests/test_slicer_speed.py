@@ -1,5 +1,6 @@
 """The slicer's shortcuts change no path: fill lanes halted where their cut ends, x/y component
-steps against an (n, 2) RK4 written out here."""
+steps against an (n, 2) RK4 written out here, a staggered layer whose first lines repeat the first
+layer's not sliced again, the band count raster against a brute-force count."""
 
 from __future__ import annotations
 
@@ -67,3 +68,43 @@ def test_component_steps_are_the_row_steps():
     (p,), (i0,) = tracing.trace(f, poly, np.array([[2.0, -1.0]]), 0.05, 20.0)
     assert i0 > 0 and np.all(np.abs(p[:, 1] + 1.0) < 1e-12)  # A-'s uniform half: a straight line along x
     assert abs(p[0, 0]) < 1e-4 and abs(p[-1, 0] - 4.0) < 1e-4  # ends on the outline (bisection: h / 4096)
+
+
+def test_a_staggered_layer_whose_first_lines_repeat_is_not_sliced_again(monkeypatch):
+    # lines along the interface and the lower edge: seeds moved by one RK4 step trace the same points
+    f = strip("A-", 1.0, 3.0)
+    c = dataclasses.replace(slice_settings(0.2, 4, method="evenly_spaced"), workers=1)
+    raw, rounds, start = placement.place_from(f, c)
+    moved = dataclasses.replace(c, phase=0.25)
+    assert placement.place_from(f, moved, repeat_of=start)[:2] == (None, None)
+    full = placement.place(f, moved)  # the slice skipped: the first layer again, byte for byte
+    assert len(full[0]) == len(raw) and all(np.array_equal(p, q) for p, q in zip(full[0], raw))
+    assert full[1] == rounds
+    first = [slicer.simplify(p, c.tolerance) for p in raw]
+    with_base = slicer._staggered(f, c, 0.25, first, (rounds, start))
+    without = slicer._staggered(f, c, 0.25, first)
+    assert with_base[1] == without[1] and len(with_base[0]) == len(without[0])
+    assert all(np.array_equal(p, q) for p, q in zip(with_base[0], without[0]))
+
+
+def test_band_counts_mark_the_cells_within_half_a_width_of_the_resampled_points():
+    from fabkit.lce import path_quality as pq
+    from fabkit.lce.slicer.polyline import resample
+
+    rng = np.random.default_rng(3)
+    dom = box(0.01, -0.02, 2.3, 1.7)
+    paths = [np.column_stack([rng.uniform(0, 2.3, 5), rng.uniform(0, 1.7, 5)]) for _ in range(6)]
+    paths.append(np.array([[0.0, 0.48], [2.3, 0.48]]))  # along a row of cell centres
+    for d, grid in ((0.2, 0.125), (0.25, 0.25), (0.3, 0.5)):
+        count, inside, _ = pq.band_counts(dom, paths, d, grid)
+        h = grid * d
+        ny, nx = count.shape
+        xc = dom.bounds[0] + (np.arange(nx) + 0.5) * h
+        yc = dom.bounds[1] + (np.arange(ny) + 0.5) * h
+        want = np.zeros((ny, nx), int)
+        for p in paths:
+            q = resample(p, 0.5 * h)
+            dist = np.hypot(xc[None, :, None] - q[:, 0], yc[:, None, None] - q[:, 1])
+            want += (dist <= 0.5 * d).any(axis=2)
+        assert np.array_equal(count, want)
+        assert inside.shape == count.shape

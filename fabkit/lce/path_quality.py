@@ -68,19 +68,31 @@ def band_counts(domain, paths, line_width, grid=0.125):
     m = int(math.ceil(r / h)) + 1
     oi, oj = np.mgrid[-m : m + 1, -m : m + 1]
     disc = np.hypot(oi, oj) <= r / h + 0.75  # farther offsets can never be within r
-    oi, oj = oi[disc], oj[disc]
+    # offsets within r of every point of the centre cell (a margin far above rounding): marked untested
+    sure = np.hypot(np.abs(oi) + 0.5, np.abs(oj) + 0.5) <= r / h - 0.01
+    ring = disc & ~sure
     for k, p in enumerate(paths):
         q = resample(np.asarray(p, float), 0.5 * h)
         ci = np.floor((q[:, 1] - y0) / h).astype(int)
         cj = np.floor((q[:, 0] - x0) / h).astype(int)
-        ii, jj = ci[:, None] + oi, cj[:, None] + oj
-        ok = (ii >= 0) & (ii < ny) & (jj >= 0) & (jj < nx)
+        moved = np.ones(len(ci), bool)  # the first point of each run in one cell
+        moved[1:] = (ci[1:] != ci[:-1]) | (cj[1:] != cj[:-1])
+        flat = _offset_cells(ci[moved], cj[moved], oi[sure], oj[sure], ny, nx)[0]
+        ii, jj, ok = _offset_cells(ci, cj, oi[ring], oj[ring], ny, nx)[1:]
         ok &= np.hypot(x0 + (jj + 0.5) * h - q[:, :1], y0 + (ii + 0.5) * h - q[:, 1:]) <= r
-        flat = (ii * nx + jj)[ok]
+        flat = np.concatenate([flat, (ii * nx + jj)[ok]])
         flat = flat[last[flat] != k]
         count[flat] += 1  # fancy += adds once per distinct cell
         last[flat] = k
     return count.reshape(ny, nx), inside, h * h
+
+
+def _offset_cells(ci, cj, oi, oj, ny, nx):
+    """(flat indices of the cells at the offsets from every cell (ci, cj) inside the raster, and the
+    row, column and in-raster mask arrays (cells, offsets) they come from)."""
+    ii, jj = ci[:, None] + oi, cj[:, None] + oj
+    ok = (ii >= 0) & (ii < ny) & (jj >= 0) & (jj < nx)
+    return (ii * nx + jj)[ok], ii, jj, ok
 
 
 def layer_quality(fld, paths, line_width, grid=0.125, limit_deg=10.0, counts=None) -> dict:

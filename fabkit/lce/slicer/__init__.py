@@ -39,7 +39,7 @@ import time
 from dataclasses import dataclass, replace
 
 from fabkit.lce.slicer.ordering import order_paths, stack_layers
-from fabkit.lce.slicer.placement import place, place_streamlines
+from fabkit.lce.slicer.placement import place, place_from, place_streamlines
 from fabkit.lce.slicer.polyline import even_points, path_length, resample, simplify
 from fabkit.lce.slicer.seeding import edge_seeds, shift_seeds
 from fabkit.lce.slicer.tracing import trace
@@ -132,7 +132,7 @@ def slice_field(fld, cfg: SliceSettings, progress=None) -> Toolpaths:
     first layer's paths instead). `progress(msg)`, when given, is told each layer sliced."""
     t0 = time.perf_counter()
     with Pool(fld, cfg.workers if worth_forking(fld, cfg.line_width) else 1) as pool:
-        cfg, raw, rounds, second = _first_layer(fld, cfg, pool)
+        cfg, raw, rounds, second, base = _first_layer(fld, cfg, pool)
         first = [simplify(p, cfg.tolerance) for p in raw]
         distinct = [first]
         _tell(progress, cfg, distinct, t0)
@@ -143,7 +143,7 @@ def slice_field(fld, cfg: SliceSettings, progress=None) -> Toolpaths:
             _tell(progress, cfg, distinct, t0)
         elif cfg.layer_mode == "stagger":
             done = [second] if second is not None else []  # sliced already by method 'auto'
-            jobs = [(cfg, phase, first) for phase in STAGGER[1 + len(done) : cfg.layers]]
+            jobs = [(cfg, phase, first, base) for phase in STAGGER[1 + len(done) : cfg.layers]]
             for raw, more in [*done, *pool.map(_staggered, jobs)]:
                 distinct.append([simplify(p, cfg.tolerance) for p in raw])
                 rounds += more
@@ -178,40 +178,43 @@ def auto_candidates(cfg):
 
 def _first_layer(fld, cfg, pool):
     """(settings with the method resolved, the first layer's paths, rounds, the second staggered
-    layer's (paths, rounds) or None). Method 'auto' slices the first layer -- and with staggered
-    layers the second -- with every candidate (`auto_candidates`, side by side in `pool`) and keeps
+    layer's (paths, rounds) or None, the first layer's own (rounds, first lines): `_staggered`).
+    Method 'auto' slices the first layer -- and with staggered layers the second -- with every
+    candidate (`auto_candidates`, side by side in `pool`) and keeps
     the one with the lowest Vector Slicer objective (path_quality, on a raster of `choose_grid` line
     widths; the mean of both layers); a tie keeps the first. The front ending its lines by the gap
     width must score below `auto_margin` of the others: the coarse raster does not show all the
     overlap its ends stack through the layers."""
     if cfg.method != "auto":
-        return (cfg, *place(fld, cfg), None)
+        raw, rounds, start = place_from(fld, cfg)
+        return cfg, raw, rounds, None, (rounds, start)
     cands = auto_candidates(cfg)
     best, rounds = None, 0
-    for c, (score, raw, n, second) in zip(cands, pool.map(_scored, [(c, cfg) for c in cands])):
+    for c, (score, raw, n, second, start) in zip(cands, pool.map(_scored, [(c, cfg) for c in cands])):
         rounds += n
         if c.gap > cfg.gap:
             score /= cfg.auto_margin
         if best is None or score < best[0]:
-            best = (score, c, raw, second)
-    return best[1], best[2], rounds, best[3]
+            best = (score, c, raw, second, (n, start))
+    return best[1], best[2], rounds, best[3], best[4]
 
 
 def _scored(fld, c, cfg):
-    """(Vector Slicer objective, paths, rounds, second layer) of the first layer sliced with the
-    candidate c; with staggered layers the objective is the mean over the first two and the second
-    layer's (paths, rounds) comes along (else None): one layer does not show the gaps they share."""
+    """(Vector Slicer objective, paths, rounds, second layer, first lines) of the first layer sliced
+    with the candidate c; with staggered layers the objective is the mean over the first two and the
+    second layer's (paths, rounds) comes along (else None): one layer does not show the gaps they
+    share."""
     from fabkit.lce.path_quality import layer_quality
 
-    raw, n = place(fld, c)
+    raw, n, start = place_from(fld, c)
     paths = [simplify(p, cfg.tolerance) for p in raw]
     score = layer_quality(fld, paths, cfg.line_width, cfg.choose_grid)["vs_objective"]
     if c.layer_mode != "stagger" or c.layers < 2:
-        return score, raw, n, None
-    second = _staggered(fld, c, STAGGER[1], paths)
+        return score, raw, n, None, start
+    second = _staggered(fld, c, STAGGER[1], paths, (n, start))
     lay = [simplify(p, cfg.tolerance) for p in second[0]]
     score2 = layer_quality(fld, lay, cfg.line_width, cfg.choose_grid)["vs_objective"]
-    return 0.5 * (score + score2), raw, n, second
+    return 0.5 * (score + score2), raw, n, second, start
 
 
 def _tell(progress, cfg, distinct, t0) -> None:
@@ -230,24 +233,34 @@ def n_distinct(cfg) -> int:
     return min(cfg.layers, len(STAGGER)) if cfg.layer_mode == "stagger" else 1
 
 
-def _staggered(fld, cfg, phase, first):
+def _staggered(fld, cfg, phase, first, base=None):
     """One staggered layer: the method's seeds moved by `phase` spacings along the outline and the
     interfaces; where that moves no line (lines along the interfaces) and the front ends its lines by
     the gap width, the front's candidates moved by `phase` of their spacing along their parents (with
     the nearest-line ends those layers stack their overlaps: A- 1.3 % in every layer); otherwise
-    seeds `phase` spacings beside `first`."""
+    seeds `phase` spacings beside `first`. `base`: (rounds, first lines) of the layer `first` was
+    sliced from (`place_from`), or None."""
     from fabkit.lce.slicer.seeding import has_line_seeds
 
     moved = replace(cfg, phase=phase)
     if has_line_seeds(fld, cfg):
-        raw, rounds = place(fld, moved)
-        if not _same_lines(raw, first, cfg.tolerance):
+        raw, rounds = _moved_layer(fld, moved, base)
+        if raw is not None and not _same_lines(raw, first, cfg.tolerance):
             return raw, rounds
         if cfg.method == "evenly_spaced" and cfg.gap > 0:  # the same first lines: move the candidates
             raw, more = place(fld, replace(moved, front_phase=phase))
             if not _same_lines(raw, first, cfg.tolerance):
                 return raw, rounds + more
     return place(fld, moved, initial_seeds=shift_seeds(_beside_what(first, cfg), cfg.line_width, phase))
+
+
+def _moved_layer(fld, moved, base):
+    """(paths, rounds) of the layer sliced with `moved`; (None, base's rounds) when its first lines
+    come out as base's byte for byte: that layer would be base's again (same lines)."""
+    if base is None or base[1] is None:
+        return place(fld, moved)
+    raw, rounds, _ = place_from(fld, moved, repeat_of=base[1])
+    return (raw, rounds) if raw is not None else (None, base[0])
 
 
 def _beside_what(first, cfg):

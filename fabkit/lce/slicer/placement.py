@@ -128,11 +128,23 @@ def place(fld, cfg, initial_seeds=None):
     `initial_seeds`: method evenly_spaced grows its front from them), then farthest-point rounds
     until no free cell is left; the open line ends moved by the objective when `end_reach` > 0
     (`ends.tune_ends`); nested closed loops joined into spirals when `ramp` > 0."""
+    return place_from(fld, cfg, initial_seeds)[:2]
+
+
+def place_from(fld, cfg, initial_seeds=None, repeat_of=None):
+    """(paths, rounds, the front's first lines or None) of one layer as `place` does it. With
+    `repeat_of` the first lines of a layer sliced with the same settings but `phase` (which nothing
+    after the first lines uses): (None, None, first lines) when these are the same byte for byte,
+    since the rest of the layer would then repeat that layer exactly."""
     canvas = Canvas(fld, cfg)
-    rounds = 0
+    rounds, start = 0, None
     if cfg.method == "evenly_spaced":
         # the Jobard-Lefer front first (from the given seeds, if any); farthest-point rounds fill the rest
-        rounds += seeding.front(canvas, cfg, initial_seeds)
+        first = seeding.front_first(canvas, cfg, initial_seeds)
+        start = [p.copy() for p in first]
+        if repeat_of is not None and _identical(start, repeat_of):
+            return None, None, start
+        rounds += seeding.front_generations(canvas, cfg, first)
         pending = []
     elif initial_seeds is not None:
         pending = seeding.batches(initial_seeds, cfg.stride)
@@ -145,8 +157,14 @@ def place(fld, cfg, initial_seeds=None):
         bound = fld.domain if cfg.end_overhang else canvas.poly
         canvas.paths = tune_ends(fld, bound, canvas.paths, d, cfg.step, reach, reach, cfg.min_length)
     if cfg.ramp > 0:
-        return join_loops(canvas.paths, cfg.line_width, cfg.ramp * cfg.line_width), rounds
-    return canvas.paths, rounds
+        return join_loops(canvas.paths, cfg.line_width, cfg.ramp * cfg.line_width), rounds, start
+    return canvas.paths, rounds, start
+
+
+def _identical(paths, others) -> bool:
+    """Whether two lists of paths are the same arrays in the same order, byte for byte."""
+    same = (a.shape == b.shape and a.tobytes() == b.tobytes() for a, b in zip(paths, others))
+    return len(paths) == len(others) and all(same)
 
 
 def _fill(canvas, cfg, pending) -> int:

@@ -174,14 +174,25 @@ def front(canvas, cfg, seeds=None) -> int:
     last one shifted, so the line ends still line up in rows; benchmarks/bench_toolpath.py.)
     With `seeds` given the first lines are the streamlines through them instead.
     Accepts the lines on the canvas; returns the number of generations grown."""
+    return front_generations(canvas, cfg, front_first(canvas, cfg, seeds))
+
+
+def front_first(canvas, cfg, seeds=None):
+    """The front's first lines (`front`), accepted on the canvas; returns them."""
     d = cfg.line_width
     limit = cfg.test * d
     if seeds is None:
-        gen = _front_first(canvas, cfg, limit)
-    else:  # the rings along the outline stay (they are the lines there); the rest grows from the seeds
-        rings = edge_rings(canvas.fld, canvas.poly, d, cfg.edge, cfg.step) if cfg.edge > 0 else []
-        gen = canvas.accept(rings)
-        gen += canvas.grow(seeds, cfg.seed, limit)
+        return _front_first(canvas, cfg, limit)
+    # the rings along the outline stay (they are the lines there); the rest grows from the seeds
+    rings = edge_rings(canvas.fld, canvas.poly, d, cfg.edge, cfg.step) if cfg.edge > 0 else []
+    return canvas.accept(rings) + canvas.grow(seeds, cfg.seed, limit)
+
+
+def front_generations(canvas, cfg, gen) -> int:
+    """Grow the front generation by generation from the lines `gen` (`front`); returns the number of
+    generations grown."""
+    d = cfg.line_width
+    limit = cfg.test * d
     generations = 0
     while gen:
         # a candidate's parent is exactly d away, so it must be allowed closer than d

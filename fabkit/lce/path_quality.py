@@ -52,17 +52,13 @@ def angle_errors(fld, paths, spacing):
 
 def band_counts(domain, paths, line_width, grid=0.125):
     """(count raster of distinct paths within d/2 of each cell, inside mask, cell area)."""
-    import shapely
 
     h = grid * line_width
     r = 0.5 * line_width
     x0, y0, x1, y1 = domain.bounds
     nx, ny = int(math.ceil((x1 - x0) / h)), int(math.ceil((y1 - y0) / h))
     check_cells(nx, ny, h, "quality_grid")
-    xs = x0 + (np.arange(nx) + 0.5) * h
-    ys = y0 + (np.arange(ny) + 0.5) * h
-    X, Y = np.meshgrid(xs, ys)
-    inside = shapely.contains_xy(domain, X, Y)
+    inside = _inside_cells(domain, x0, y0, h, nx, ny)
     count = np.zeros(ny * nx, np.int32)
     last = np.full(ny * nx, -1)  # last path that marked each cell: counts distinct paths without sorting
     m = int(math.ceil(r / h)) + 1
@@ -85,6 +81,22 @@ def band_counts(domain, paths, line_width, grid=0.125):
         count[flat] += 1  # fancy += adds once per distinct cell
         last[flat] = k
     return count.reshape(ny, nx), inside, h * h
+
+
+_INSIDE = {}  # (shape, raster) -> inside mask: the ends pass and method 'auto' count one shape many times
+
+
+def _inside_cells(domain, x0, y0, h, nx, ny):
+    """Mask of the raster cell centres inside the shape (a copy: callers may change it)."""
+    import shapely
+
+    key = (domain.wkb, x0, y0, h, nx, ny)
+    if key not in _INSIDE:
+        X, Y = np.meshgrid(x0 + (np.arange(nx) + 0.5) * h, y0 + (np.arange(ny) + 0.5) * h)
+        if len(_INSIDE) >= 8:
+            _INSIDE.clear()
+        _INSIDE[key] = shapely.contains_xy(domain, X, Y)
+    return _INSIDE[key].copy()
 
 
 def _offset_cells(ci, cj, oi, oj, ny, nx):

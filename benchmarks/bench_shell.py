@@ -327,76 +327,118 @@ def arm_curls(p, centre_r: float = 1.5):
 CLAW_GRADIENT = -0.2  # recipes/lce_gripper.yaml: the ball-side (bottom) face 0.2 more actuated than the top
 
 
+# (stimulus s, gradient g) of the free-actuation rows; the quick run takes the first two. Partial
+# actuation with -0.2 leaves the arms on mixed sides; a stronger gradient (a lamp warming one face) takes
+# all four down again with a larger curl
+FREE = ((1.0, CLAW_GRADIENT), (0.5, CLAW_GRADIENT), (1.0, 0.0), (0.7, CLAW_GRADIENT))
+FREE += ((0.25, CLAW_GRADIENT), (0.7, -0.5), (0.6, -1.0))
+# (s, g, ball radius mm) of the holding rows, each pulled frictionless and with mu = 0.5
+HOLD = ((1.0, CLAW_GRADIENT, 7.5), (1.0, 0.0, 7.5), (1.0, CLAW_GRADIENT, 10.0), (0.7, CLAW_GRADIENT, 7.5))
+HOLD += ((0.35, CLAW_GRADIENT, 10.0), (0.7, -0.5, 7.5), (0.8, -0.5, 7.5), (0.6, -1.0, 6.0))
+
+
 def holding(quick):
     print(
-        "\n## Holding test (gripper, thermal, t = 0.4, self-contact, 1.6 mm mesh, centre held within 1.5 mm,"
-        " max 400 Newton iterations per load step)"
+        "\n## Holding test (gripper designed for full thermal actuation, t = 0.4, self-contact, 1.6 mm mesh,"
+        " centre held within 1.5 mm, max 400 Newton iterations per load step)"
     )
-    from fabkit.shell.predict import Actions
-
     h = 1.6
-    print("free actuation (no ball), g = simulate.actuation_gradient (top-face stimulus minus bottom's):")
-    print(f"{'g':>6s} {'converged':>9s} {'CPU s':>6s} " + " ".join(f"{a:>14s}" for a in ARMS) + "  same side")
-    for g in (0.0, CLAW_GRADIENT) if quick else (0.0, -0.05, -0.1, CLAW_GRADIENT, 0.2):
-        a = Actions(self_contact=True, pin=(0, 0, 1.5))
-        opts = dict(mesh_size=h, actions=a, max_newton=400, actuation_gradient=g)
-        p, s, cpu = cpu_timed(predict, gripper(*THERMAL), *THERMAL, 0.4, 1.0, **opts)
+    print(
+        "free actuation (no ball) at stimulus s (simulate.stimulus: stretches 1 + s (lambda - 1)) and"
+        " gradient g (simulate.actuation_gradient: top-face stimulus minus bottom's, over the mid's;"
+        " the faces take s (1 -+ g/2): above 1 is beyond full actuation)"
+    )
+    head = f"{'s':>5s} {'g':>5s} {'bottom':>6s} {'converged':>9s} {'CPU s':>6s} "
+    print(head + " ".join(f"{a:>14s}" for a in ARMS) + "  same side")
+    for s, g in FREE[:2] if quick else FREE:
+        p, _, cpu = cpu_timed(_free, g, h, s)
         rows = arm_curls(p)
         arms = " ".join(f"{R:6.2f} / {z:+5.1f}" for _, R, z in rows)
         side = "down" if all(z < 0 for *_, z in rows) else "up" if all(z > 0 for *_, z in rows) else "mixed"
-        print(f"{g:+6.2f} {p.result.success!s:>9s} {cpu:6.1f} {arms}  {side}")
+        print(f"{s:5.2f} {g:+5.2f} {s * (1 - g / 2):6.2f} {p.result.success!s:>9s} {cpu:6.1f} {arms}  {side}")
     print("(per arm: curl radius mm / mean height of the arm beyond 8 mm above the centre square mm)")
     print(
         "\nball under the centre square during actuation, then pulled away from the centre until it escapes"
         " (frictionless: 8 steps over 2 R; with friction mu: 12 steps over 3 mm, where the grip peaks);"
-        " wrap: how far round the ball from its top the sheet reaches (within t of it); a frictionless"
-        " grip needs wrap > 90 deg"
+        " curl: the arms' median curl radius on the ball; wrap: how far round the ball from its top the"
+        " sheet reaches (within t of it); a frictionless grip needs wrap > 90 deg"
     )
-    head = ("g", "ball R mm", "mu", "converged", "wrap deg", "press N", "start N", "peak N", "held g")
-    head += ("x own wt",)
-    head += ("mu min", "mu for 40x", "states")
+    head = ("s", "g", "ball R mm", "mu", "converged", "curl mm", "wrap deg", "press N", "start N", "peak N")
+    head += ("held g", "x own wt", "mu min", "mu for 40x", "states")
     print(" ".join(f"{x:>9s}" for x in head) + f" {'CPU s':>7s}  ramp")
-    cases = ((CLAW_GRADIENT, 7.5, 0.0),)
-    if not quick:
-        cases = ((0.0, 7.5, 0.0), *cases, (CLAW_GRADIENT, 6.0, 0.0), (CLAW_GRADIENT, 7.5, 0.5))
-        cases += ((CLAW_GRADIENT, 7.5, 1.0),)
-    for g, R, mu in cases:
+    for s, g, R in HOLD[:1] if quick else HOLD:
         c0 = time.process_time()
-        row, message = _holding_row(g, R, h, mu)
-        print(" ".join(f"{x:>9s}" for x in row) + f" {time.process_time() - c0:7.1f}  {message}")
+        gripped = _gripped(g, R, h, s)
+        for mu in (0.0,) if quick else (0.0, 0.5):
+            row, message = _holding_row(g, R, h, mu, s, gripped)
+            print(" ".join(f"{x:>9s}" for x in row) + f" {time.process_time() - c0:7.1f}  {message}")
+            c0 = time.process_time()
     print(
         "(start N < 0: the sheet pushes the ball away; press N: the contact forces' magnitudes on the ball"
         " after actuation, summed: a Coulomb friction mu can add at most mu x press to the hold"
         " (the mu > 0 rows simulate it); mu min = cot(wrap): below it no contact's friction can outweigh"
         " the push of its normal force away from the sheet; mu for 40x: the mu the press bound needs for"
-        " 40x the sheet's own weight, as the paper's 0.48 g gripper lifts)"
+        " 40x the sheet's own weight, as the paper's 0.48 g gripper lifts; CPU s: the first row of a"
+        " ball includes its actuation)"
     )
 
 
-def _holding_row(g: float, R: float, h: float, mu: float) -> tuple:
-    """One holding test: the gripper actuated over a ball of radius R, which is then pulled out (with
-    friction mu, only 3 mm: the grip peaks within a millimetre)."""
-    from fabkit.shell.contact import node_areas
-    from fabkit.shell.experiments import Ramp, pressing_force, run_ramp, wrap_angle
+def _free(g: float, h: float, s: float):
+    from fabkit.shell.predict import Actions
+
+    a = Actions(self_contact=True, pin=(0, 0, 1.5))
+    opts = dict(mesh_size=h, actions=a, max_newton=400, actuation_gradient=g)
+    return predict(gripper(*THERMAL), *stretches(s), 0.4, 1.0, **opts)
+
+
+def stretches(s: float) -> tuple[float, float]:
+    """The thermal stretches at stimulus s (simulate.stimulus): 1 + s (lambda - 1)."""
+    return tuple(1.0 + s * (v - 1.0) for v in THERMAL)
+
+
+def _gripped(g: float, R: float, h: float, s: float = 1.0):
+    """The gripper (designed for full thermal actuation) actuated to stimulus s over a ball of radius R
+    under its centre; also the ball's place after actuation and the arms' summed pressing force."""
+    from fabkit.shell.experiments import pressing_force
     from fabkit.shell.predict import Actions
 
     a = Actions(self_contact=True, sphere=(0.0, 0.0, -(R + 0.25), R), pin=(0.0, 0.0, 1.5))
-    p = predict(
-        gripper(*THERMAL), *THERMAL, 0.4, 1.0, mesh_size=h, actions=a, max_newton=400, actuation_gradient=g
-    )
+    opts = dict(mesh_size=h, actions=a, max_newton=400, actuation_gradient=g)
+    p = predict(gripper(*THERMAL), *stretches(s), 0.4, 1.0, **opts)
     ball = p.external.contact.obstacles[0]
     start = type(ball)(ball.centre.copy(), ball.radius)
-    press = pressing_force(p.external.contact, p.result.X, ball)
+    return p, start, pressing_force(p.external.contact, p.result.X, ball)
+
+
+def _pulled(p, s: float, R: float, mu: float):
+    """The ball of the gripped state p pulled away from the centre until it escapes (frictionless: 8
+    steps over 2 R; with friction mu: 12 steps over 3 mm, the grip peaks within a millimetre). p is
+    copied: one actuated state serves several ramps."""
+    import copy
+
+    from fabkit.shell.experiments import Ramp, run_ramp
+
+    p = copy.deepcopy(p)
     distance, steps = (3.0, 12) if mu else (2 * R, 8)
     ramp = Ramp("sphere", distance, steps, hold=(0.0, 0.0, 1.5), max_newton=400, friction=mu)
-    c = run_ramp(p, *THERMAL, 1.0, ramp, p.external)
+    return run_ramp(p, *stretches(s), 1.0, ramp, p.external)
+
+
+def _holding_row(g: float, R: float, h: float, mu: float, s: float = 1.0, gripped=None) -> tuple:
+    """One holding test at stimulus s (gripped: _gripped's result for (g, R, h, s), if already made)."""
+    from fabkit.shell.contact import node_areas
+    from fabkit.shell.experiments import wrap_angle
+
+    p, start, press = gripped or _gripped(g, R, h, s)
+    c = _pulled(p, s, R, mu)
     wrap = wrap_angle(p.result.X, start, c.direction, 0.4)
     own = 1.2 * float(node_areas(p.mesh.points, p.mesh.triangles).sum()) * 0.4 * 1e-3  # g
     peak = float(c.force[c.peak])
     held = max(peak, 0.0) / 9.81 * 1e3
     mu40 = 40 * own * 1e-3 * 9.81 / press if press > 0 else float("inf")
-    row = (f"{g:+g}", f"{R:g}", f"{mu:g}", str(p.result.success), f"{wrap:.0f}", f"{press:.4f}")
-    row += (f"{c.force[0]:.4f}",)
+    curl = np.median([R for _, R, _ in arm_curls(p)])
+    row = (f"{s:g}", f"{g:+g}", f"{R:g}", f"{mu:g}", str(p.result.success), f"{curl:.2f}", f"{wrap:.0f}")
+    row += (f"{press:.4f}", f"{c.force[0]:.4f}")
     row += (f"{peak:.4f}", f"{held:.3f}", f"{held / own:.2f}", f"{1 / np.tan(np.radians(wrap)):.2f}")
     return row + (f"{mu40:.2f}", str(len(c.force))), c.message
 

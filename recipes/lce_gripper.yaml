@@ -30,6 +30,13 @@ stages: [director, toolpath, gcode, simulate]
 # Mesh 1.6 mm (~1.6k triangles) keeps director + simulate within a minute; the arms closing on the ball
 # take ~200 Newton iterations in the last load step, hence max_newton 400. The held weight is not mesh
 # converged: 0.52 g here, >= 0.43 g at 1.2 mm (still rising at 1.5 mm) and 0.14 g at 0.8 mm (pulled 3 mm).
+# -0.2 at full actuation asks 1.1x the full strain of the bottom face. Partial actuation (simulate.stimulus
+# < 1) holds less here (bench_shell --only holding): the free curl radius grows slowly as the stimulus drops
+# (3.4 mm at 1, 4.3 at 0.7, 6.5 at 0.35, 9.9 at 0.25) and with -0.2 the arms go to mixed sides; a stronger
+# gradient (s 0.6-0.8 with -0.5 or -1, faces within full strain) takes all four down, wraps 85-97 deg with
+# 2.5-4x the pressing force, but pushes the ball out harder: no frictionless hold, at mu 0.5 at most 0.17 g
+# (here 0.12 g), at mu 1 0.22-0.42 g on this mesh (here 0.52 g); s 0.6, -1 on a 12 mm ball holds 0.42 g at
+# 1.6 mm but 0.17 g at 1.2 mm (here 0.43 g at 1.2 mm).
 simulate:
   mesh_size: 1.6
   max_newton: 400

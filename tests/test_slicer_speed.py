@@ -1,6 +1,7 @@
 """The slicer's shortcuts change no path: fill lanes halted where their cut ends, x/y component
 steps against an (n, 2) RK4 written out here, a staggered layer whose first lines repeat the first
-layer's not sliced again, the band count raster against a brute-force count."""
+layer's not sliced again, the band count raster against a brute-force count, the front's halt test
+against the full gap distance."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ from shapely.geometry import box
 from toolpath_fields import slice_settings, strip
 
 from fabkit.lce import slicer
-from fabkit.lce.slicer import placement, tracing
+from fabkit.lce.slicer import placement, seeding, tracing
 
 
 def _same(a, b) -> bool:
@@ -108,3 +109,14 @@ def test_band_counts_mark_the_cells_within_half_a_width_of_the_resampled_points(
             want += (dist <= 0.5 * d).any(axis=2)
         assert np.array_equal(count, want)
         assert inside.shape == count.shape
+
+
+def test_the_front_halt_test_is_the_gap_distance_below_the_limit():
+    f = strip("A-", 1.0, 3.0)
+    c = dataclasses.replace(slice_settings(0.2, 1, method="evenly_spaced"), workers=1, gap=1.3, test=0.3)
+    canvas = placement.Canvas(f, c)
+    gen = seeding.front_first(canvas, c)
+    canvas.grow(seeding._beside(f, gen, c.line_width, c.every), 0.95, c.test * c.line_width)
+    p = np.random.default_rng(5).uniform((0, -1), (3, 1), (20000, 2))
+    for limit in (0.06, 0.11, 0.2):
+        assert np.array_equal(canvas.halts(p, limit), canvas.near(p) < limit)

@@ -59,6 +59,21 @@ class Canvas:
         d2 = np.where(v < d1 + 0.5 * d - 0.05 * d, v + 0.5 * d, np.inf)
         return np.minimum(d1, cfg.test * d + d1 + d2 - cfg.gap * d)
 
+    def halts(self, p, limit):
+        """near(p) < limit, the gap term evaluated only where it can decide: below `limit` the nearest
+        path decides alone, and from limit + (gap - test - 1/2) d on the gap term cannot come below
+        `limit` (the space across p, D2, is at least d/2)."""
+        d1 = self.ras.sample(p)
+        out = d1 < limit
+        cfg = self.cfg
+        if cfg.gap <= 0:
+            return out
+        d = cfg.line_width
+        open_ = ~out & ~(d1 >= limit + (cfg.gap - cfg.test - 0.5) * d + 1e-9 * d)  # NaN stays open
+        if open_.any():
+            out[open_] = self.near(p[open_]) < limit
+        return out
+
     def trace(self, seeds, halt=None, untraced=None):
         return trace(self.fld, self.poly, seeds, self.cfg.step, self.max_length, self.steer, halt, untraced)
 
@@ -85,7 +100,7 @@ class Canvas:
         if len(seeds) == 0:
             return []
         seeds = seeds[self.free(seeds) >= free * d]
-        traces, idx = self.trace(seeds, lambda q: self.near(q) < limit)
+        traces, idx = self.trace(seeds, lambda q: self.halts(q, limit))
         new = []
         for pth, i0 in zip(traces, idx):
             if len(pth) < 2:

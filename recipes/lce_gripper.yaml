@@ -35,8 +35,9 @@ stages: [director, toolpath, gcode, simulate]
 # (3.4 mm at 1, 4.3 at 0.7, 6.5 at 0.35, 9.9 at 0.25) and with -0.2 the arms go to mixed sides; a stronger
 # gradient (s 0.6-0.8 with -0.5 or -1, faces within full strain) takes all four down, wraps 85-97 deg with
 # 2.5-4x the pressing force, but pushes the ball out harder: no frictionless hold, at mu 0.5 at most 0.17 g
-# (here 0.12 g), at mu 1 0.22-0.42 g on this mesh (here 0.52 g); s 0.6, -1 on a 12 mm ball holds 0.42 g at
-# 1.6 mm but 0.17 g at 1.2 mm (here 0.43 g at 1.2 mm).
+# (here 0.12 g), at mu 1 0.22-0.53 g on this mesh (here 0.52 g: the held weight plateaus near 1x the own
+# weight; the ball touches only 4-6 nodes at 1.6 mm); s 0.6, -1 on a 12 mm ball holds 0.42 g at 1.6 mm but
+# 0.17 g at 1.2 mm (here 0.43 g at 1.2 mm).
 simulate:
   mesh_size: 1.6
   max_newton: 400

@@ -187,6 +187,36 @@ def contact(quick):
         print(f"{name:14s} " + " ".join(f"{x!s:>9s}" for x in row))
 
 
+def press(quick):
+    """A sphere moved up under the free end of a flat strip clamped at x < 1 mm: the force holding it
+    (the contact penalty's reaction) against the cantilever's 3 E I delta / l^3 (E = 3 mu, l = 18 mm)."""
+    print("\n## Sphere pressed under a cantilever strip (20 x 2 mm, t = 0.2, mu = 1) vs 3 E I d / l^3")
+    from shapely.geometry import box
+
+    from fabkit.lce.field import DirectorField
+    from fabkit.shell.experiments import Ramp, pressing_force, run_ramp
+    from fabkit.shell.predict import Actions
+
+    L, W, t, R = 20.0, 2.0, 0.2, 2.0
+    EI = 3 * 1.0 * W * t**3 / 12
+    head = ("mesh mm", "triangles", "lift mm", "force N", "beam N", "err", "press N", "wall s")
+    print(" ".join(f"{x:>10s}" for x in head))
+    for h in (0.7,) if quick else (1.0, 0.7, 0.5):
+        t0 = time.perf_counter()
+        f = DirectorField(box(0.0, -W / 2, L, W / 2), lambda x, y: 0.0 * x)
+        a = Actions(sphere=(L - 1.0, 0.0, -(R + 0.5 * t + 0.01), R))
+        p = predict(f, 1.0, 1.0, t, 1.0, mesh_size=h, perturbation=1e-6, actions=a)
+        ramp = Ramp("sphere", 0.5, steps=1, hold=(-20.0, 0.0, 21.0), direction=(0, 0, 1))
+        c = run_ramp(p, 1.0, 1.0, 1.0, ramp, p.external)
+        tip = np.abs(p.mesh.points[:, 0] - (L - 1.0)) < 0.4
+        delta = float(np.mean(c.X[tip, 2] - p.result.X[tip, 2]))
+        beam = 3 * EI * delta / 18.0**3
+        pn = pressing_force(p.external.contact, c.X, p.external.contact.obstacles[0])
+        row = (f"{h:g}", str(len(p.mesh.triangles)), f"{delta:.4f}", f"{c.force[-1]:.3e}", f"{beam:.3e}")
+        row += (f"{c.force[-1] / beam - 1:+.1%}", f"{pn:.3e}", f"{time.perf_counter() - t0:.1f}")
+        print(" ".join(f"{x:>10s}" for x in row))
+
+
 def gradient(quick):
     print(
         "\n## Actuation gradient through the thickness (g: top-face stimulus minus bottom's, over the mid's):"
@@ -451,6 +481,7 @@ def main(argv=None):
         choices=(
             "speed",
             "contact",
+            "press",
             "cones",
             "strips",
             "thickness",
@@ -463,7 +494,7 @@ def main(argv=None):
     )
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
-    parts = (speed, contact, cones, strips, thickness, convergence, gradient, tensile_classes, resting)
+    parts = (speed, contact, press, cones, strips, thickness, convergence, gradient, tensile_classes, resting)
     parts += (holding,)
     for part in parts:
         if a.only in (None, part.__name__):

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from fabkit.lce.slicer.polyline import path_length, resample
+from fabkit.lce.slicer.polyline import arc_lengths, path_length, points_at, resample
 from fabkit.lce.slicer.tracing import trace
 
 
@@ -55,14 +55,6 @@ def _within(xy, pts, r):
     return dx * dx + dy * dy <= r * r
 
 
-def _arc(p):
-    return np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
-
-
-def _at(p, s, t):
-    return np.column_stack([np.interp(t, s, p[:, 0]), np.interp(t, s, p[:, 1])])
-
-
 def extensions(fld, poly, paths, step, reach):
     """For every path, the streamline traced on from its last point along its own direction (at most
     `reach` long, inside `poly`): a list of (n, 2) arrays starting at the end (n = 1: none)."""
@@ -78,15 +70,15 @@ def extensions(fld, poly, paths, step, reach):
             out.append(np.asarray(q[:1], float))
             continue
         q = q[i:] if float(n @ t) >= 0 else q[: i + 1][::-1]
-        s = _arc(q)
-        out.append(np.vstack([q[s < reach], _at(q, s, [reach])]) if s[-1] > reach else q)
+        s = arc_lengths(q)
+        out.append(np.vstack([q[s < reach], points_at(q, s, [reach])]) if s[-1] > reach else q)
     return out
 
 
 def _fixed_points(c, s, lo, n, moving, ds, r):
     """Points (ds apart) of the part of the path c that stays, up to arc length lo, near `moving`."""
     part = resample(c[: min(np.searchsorted(s, lo, side="right"), n)], ds)
-    part = np.vstack([part, _at(c, s, [lo])]) if len(part) else _at(c, s, [lo])
+    part = np.vstack([part, points_at(c, s, [lo])]) if len(part) else points_at(c, s, [lo])
     near = np.abs(part - moving.mean(axis=0)) <= np.ptp(moving, axis=0) / 2 + 3 * r
     return part[np.all(near, axis=1)]
 
@@ -96,14 +88,14 @@ def _tune_end(counts, path, ext, gain, cost, trim, keep, keep_cover=True):
     [L - trim, L + len(ext)] with the lowest cost over the cells that change (see module doc); `keep`
     is the shortest length the path may be trimmed to; with `keep_cover` no trim opens a gap."""
     c = np.vstack([path, ext[1:]]) if len(ext) > 1 else path
-    s = _arc(c)
+    s = arc_lengths(c)
     L = s[len(path) - 1]
     lo = max(L - trim, min(keep, L))
     ds = 0.5 * counts.h
     u = np.linspace(lo, s[-1], max(2, int(math.ceil((s[-1] - lo) / ds)) + 1))
     if s[-1] - lo < ds:
         return None
-    moving = _at(c, s, u)
+    moving = points_at(c, s, u)
     ii, jj, xy = counts.window(moving)
     if len(ii) == 0:
         return None
@@ -125,7 +117,7 @@ def _tune_end(counts, path, ext, gain, cost, trim, keep, keep_cover=True):
     if at[k] > now - 0.5 * min(gain, cost):  # not worth a change (half a cell)
         return None
     t = u[k]
-    new = np.vstack([c[s < t], _at(c, s, [t])])
+    new = np.vstack([c[s < t], points_at(c, s, [t])])
     covered = fixed | (first <= t)
     return new, (ii, jj, covered.astype(int) - own.astype(int))
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from fabkit.lce.slicer.polyline import arc_lengths, points_at
+
 
 def order_paths(paths, start):
     """Greedy nearest-end order from `start`, reversing a path when its far end is nearer."""
@@ -103,18 +105,18 @@ def _spiral(chain, ramp):
     for nxt in chain[1:]:
         nxt = nxt if _turn(nxt) * turn > 0 else nxt[::-1]
         nxt = _open_at(nxt, int(np.argmin(np.linalg.norm(nxt - cur[0], axis=1))))
-        s_cur, s_nxt = _arc(cur), _arc(nxt)
+        s_cur, s_nxt = arc_lengths(cur), arc_lengths(nxt)
         r = min(ramp, 0.25 * s_cur[-1])
         n = max(2, int(np.ceil(r / max(np.median(np.diff(s_cur)), 1e-9))))
         u = np.linspace(0.0, r, n + 1)
-        a = _at(cur, s_cur, s_cur[-1] - r + u)
+        a = points_at(cur, s_cur, s_cur[-1] - r + u)
         # the same fraction of each loop: corresponding points lie side by side
-        b = _at(nxt, s_nxt, s_nxt[-1] * (1 - (r - u) / s_cur[-1]))
+        b = points_at(nxt, s_nxt, s_nxt[-1] * (1 - (r - u) / s_cur[-1]))
         w = (u / r)[:, None]
         pieces.append(cur[s_cur < s_cur[-1] - r])
         pieces.append(((1 - w) * a + w * b)[:-1])  # ends where `nxt` starts
         cur = nxt
-    s_cur = _arc(cur)
+    s_cur = arc_lengths(cur)
     pieces.append(cur[s_cur <= s_cur[-1] - 0.5 * min(ramp, 0.25 * s_cur[-1])])
     return np.vstack(pieces)
 
@@ -130,11 +132,3 @@ def _open_at(p, i):
     ring = p[:-1]
     ring = np.vstack([ring[i:], ring[:i]])
     return np.vstack([ring, ring[:1]])
-
-
-def _arc(p):
-    return np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
-
-
-def _at(p, s, t):
-    return np.column_stack([np.interp(t, s, p[:, 0]), np.interp(t, s, p[:, 1])])

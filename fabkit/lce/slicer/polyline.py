@@ -24,17 +24,27 @@ def _fractions(n):
     return (np.arange(tot) - first) / np.repeat(n, n)
 
 
+def arc_lengths(path):
+    """Arc length from the first point at every point of a polyline (n, 2)."""
+    return np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+
+
+def points_at(path, s, t):
+    """Points at arc lengths t along a polyline whose points sit at arc lengths s."""
+    return np.column_stack([np.interp(t, s, path[:, 0]), np.interp(t, s, path[:, 1])])
+
+
 def even_points(path, spacing, phase=0.0):
     """Points every `spacing` of arc length along a polyline, centred (half a spacing of margin),
     moved along it by `phase` spacings (those past the end dropped)."""
     path = np.asarray(path, float)
-    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+    s = arc_lengths(path)
     if len(path) < 2 or s[-1] <= 0:
         return path[:1]
     n = max(1, int(s[-1] / spacing))
     t = 0.5 * (s[-1] - (n - 1) * spacing) + spacing * (np.arange(n) + phase)
     t = t[t <= s[-1]] if phase else t
-    return np.column_stack([np.interp(t, s, path[:, 0]), np.interp(t, s, path[:, 1])])
+    return points_at(path, s, t)
 
 
 def path_length(p):

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from fabkit.lce.slicer.polyline import even_points, resample
+from fabkit.lce.slicer.polyline import arc_lengths, even_points, points_at, resample
 from fabkit.lce.slicer.tracing import inside
 
 
@@ -223,9 +223,9 @@ def _front_starts(canvas, starts, have_edge_lines, shift=0.0):
     out = []
     for itf in canvas.fld.interfaces if starts > 0 or not have_edge_lines else ():
         itf = np.asarray(itf, float)
-        s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(itf, axis=0).T))])
+        s = arc_lengths(itf)
         t = np.minimum(s[-1] * (np.arange(max(starts, 1)) + 0.5) / max(starts, 1) + shift, s[-1])
-        out.append(np.column_stack([np.interp(t, s, itf[:, 0]), np.interp(t, s, itf[:, 1])]))
+        out.append(points_at(itf, s, t))
     if not out and not have_edge_lines:
         c = canvas.poly.representative_point()
         out.append(np.array([[c.x, c.y]]))

@@ -170,8 +170,7 @@ class Friction:
 def lag_friction(contact, X, sphere: Sphere, mu: float, eps: float) -> Friction:
     """Friction with `sphere` (one of contact's obstacles) lagged at the state X: its contact nodes, their
     normal forces and tangent planes there."""
-    k = next(i for i, o in enumerate(contact.obstacles) if o is sphere)
-    nodes, _, g, _ = contact._obstacle_terms(X)[k]
+    nodes, _, g, _ = contact.obstacle_terms(X, sphere)
     r = X[nodes] - sphere.centre
     n = r / np.linalg.norm(r, axis=1, keepdims=True)
     P = np.eye(3) - n[:, :, None] * n[:, None, :]
@@ -287,6 +286,11 @@ class Contact:
         nodes = np.concatenate([v[:, None], tr], axis=1)[act]
         Hf = Hf[act] if Hf is not None else None
         return nodes, f[act], e[act], d1[act], d2[act], fy[act], Hf, t[act]
+
+    def obstacle_terms(self, X, obstacle):
+        """(nodes, energy, gradient, Hessian) of the penalty of `obstacle`, one of self.obstacles, at X."""
+        k = next(i for i, o in enumerate(self.obstacles) if o is obstacle)
+        return self._obstacle_terms(X)[k]
 
     def _obstacle_terms(self, X):
         """Per vertex and obstacle: (nodes, energy, gradient (n, 3), Hessian (n, 3, 3)) of the penalty."""

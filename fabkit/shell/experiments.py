@@ -155,17 +155,11 @@ def _solve(pred, lam, mu, X0, extra, ramp: Ramp):
     )
 
 
-def _sphere_terms(contact, X, sphere):
-    """(nodes, energy, gradient, Hessian) of the penalty of `sphere`, one of contact's obstacles, at X."""
-    k = next(i for i, o in enumerate(contact.obstacles) if o is sphere)
-    return contact._obstacle_terms(X)[k]
-
-
 def _reaction(pred, setup: _Setup, X) -> float:
     """Force along the ramp direction that holds the moved item where it is (N)."""
     if setup.sphere is not None:
         contact = setup.extra.contact
-        g = _sphere_terms(contact, X, setup.sphere)[2].sum(axis=0)
+        g = contact.obstacle_terms(X, setup.sphere)[2].sum(axis=0)
         if contact.friction is not None:  # the tangential forces the sheet puts on the sphere
             g = g + contact.friction.terms(X)[2].sum(axis=0)
         return float(-g @ setup.direction)
@@ -193,7 +187,7 @@ def _contacts(setup: _Setup, X) -> int:
     if c is None:
         return 0
     if setup.sphere is not None:
-        return int(len(_sphere_terms(c, X, setup.sphere)[0]))
+        return int(len(c.obstacle_terms(X, setup.sphere)[0]))
     rep = c.report(X)
     return int(len(rep.pairs) + np.count_nonzero(np.linalg.norm(rep.forces, axis=1)))
 
@@ -224,7 +218,7 @@ def _relag(contact, X) -> None:
     """The lagged friction's normal forces updated at X (same nodes, tangent planes and slip origins):
     a node that has left the sphere no longer rubs on it."""
     fr = contact.friction
-    nodes, _, g, _ = _sphere_terms(contact, X, fr.sphere)
+    nodes, _, g, _ = contact.obstacle_terms(X, fr.sphere)
     lam = np.zeros(len(X))
     lam[nodes] = np.linalg.norm(g, axis=1)
     fr.lam = lam[fr.nodes]
@@ -320,7 +314,7 @@ def pressing_force(contact, X, sphere) -> float:
     """Sum of the magnitudes of the contact forces between the sheet and `sphere` (one of contact's
     obstacles) at X (N): the normal load a Coulomb friction of coefficient mu would turn into at most
     mu times as much tangential hold."""
-    g = _sphere_terms(contact, X, sphere)[2]
+    g = contact.obstacle_terms(X, sphere)[2]
     return float(np.linalg.norm(g, axis=1).sum())
 
 

@@ -1,5 +1,5 @@
 """Director patterns for the shell tests and benchmark: the +1 defect discs (not a director-stage
-pattern) and thin wrappers around the director stage's strips and gripper."""
+pattern), thin wrappers around the director stage's strips and gripper, and a small simulate recipe."""
 
 from __future__ import annotations
 
@@ -62,3 +62,18 @@ def _segment_hits(p, q, T, eps: float = 1e-12) -> np.ndarray:
     v = inv * np.einsum("ij,ij->i", d, qv)
     t = inv * np.einsum("ij,ij->i", e2, qv)
     return ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t >= 0) & (t <= 1)
+
+
+def sim_recipe(**sim):
+    """A small A+ strip recipe with the stages [director, simulate] and the given simulate settings."""
+    from fabkit import spec
+
+    return spec.build(
+        {
+            "name": "sim",
+            "fold": {"lce": {"pattern": "A+", "width": 3.0}, "length": 8.0, "thickness": 0.3},
+            "material": {"preset": "toluene"},
+            "stages": ["director", "simulate"],
+            "simulate": {"mesh_size": 0.8, **sim},
+        }
+    )

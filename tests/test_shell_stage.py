@@ -6,24 +6,12 @@ import subprocess
 
 import numpy as np
 import pytest
+from shell_patterns import sim_recipe as _recipe
 
-from fabkit import spec as S
 from fabkit.errors import SpecError
 from fabkit.io.mesh import read_ply
 from fabkit.io.vtk import read_vtk, write_vtk
 from fabkit.runner import run_stage
-
-
-def _recipe(**sim):
-    return S.build(
-        {
-            "name": "sim",
-            "fold": {"lce": {"pattern": "A+", "width": 3.0}, "length": 8.0, "thickness": 0.3},
-            "material": {"preset": "toluene"},
-            "stages": ["director", "simulate"],
-            "simulate": {"mesh_size": 0.8, **sim},
-        }
-    )
 
 
 def _run(r, out):

@@ -1,23 +1,15 @@
 """simulate.stimulus: the stretches at a fraction of full actuation, and what a smaller stimulus does."""
 
 import pytest
+from shell_patterns import sim_recipe
 
-from fabkit import spec as S
 from fabkit.errors import SpecError
 from fabkit.runner import run_stage
 from fabkit.stages.simulate import actuated_stretches
 
 
 def _recipe(**sim):
-    return S.build(
-        {
-            "name": "sim",
-            "fold": {"lce": {"pattern": "A+", "width": 3.0}, "length": 8.0, "thickness": 0.3},
-            "material": {"preset": "toluene"},
-            "stages": ["director", "simulate"],
-            "simulate": {"mesh_size": 0.8, "plot": False, "formats": [], **sim},
-        }
-    )
+    return sim_recipe(plot=False, formats=[], **sim)
 
 
 def _simulate(tmp_path, **sim):

@@ -1,15 +1,15 @@
 """Slicer speed: seconds per layer of `slicer.slice_field` (recipe defaults, 4 layers, 0.20 mm lines)
 on the S+, S-, A+, A- strips, the shipped gripper and an imported radial disk, with where the time
-goes: the director pattern evaluated by the streamline integration, the rest of the tracing
-(steering, outline tests, bookkeeping), stamping accepted paths into the distance raster, the
-outline distance raster, the farthest-point seed search, and everything else (cutting, method
-choice, simplification, ordering). Each case is sliced twice: in one process (wall, CPU and the
-breakdown) and with the independent slices in `--workers` processes, this one too (the default
-SliceSettings.workers: wall, and CPU of all processes; the breakdown would be of one process only,
-so it is not shown; forked even when the load average leaves no core idle, where slice_field
-would not fork). Wall time grows when other processes share the cores; the workers shorten it
-only when cores are free (with the kernel's autogroup scheduling, all processes of one session
-share that session's slice of a busy machine).
+goes: the director tabulated for the streamline kernel (once per field), the tracing (the compiled
+RK4 lanes with their steering, outline and halt tests, and the bookkeeping around them), stamping
+accepted paths into the distance raster, the outline distance raster, the farthest-point seed
+search, and everything else (cutting, the line-end pass, method choice, simplification, ordering).
+Each case is sliced twice: in one process (wall, CPU and the breakdown) and with the independent
+slices in `--workers` processes, this one too (the default SliceSettings.workers: wall, and CPU of
+all processes; the breakdown would be of one process only, so it is not shown; forked even when the
+load average leaves no core idle, where slice_field would not fork). Wall time grows when other
+processes share the cores; the workers shorten it only when cores are free (with the kernel's
+autogroup scheduling, all processes of one session share that session's slice of a busy machine).
 
     python benchmarks/bench_slicer_speed.py [CASE ...] [--workers N]   (N = 1: one process only)
 """
@@ -30,7 +30,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from toolpath_fields import slice_settings, strip  # noqa: E402
 
 from fabkit.lce import slicer  # noqa: E402
-from fabkit.lce.slicer import placement, raster, seeding  # noqa: E402
+from fabkit.lce.slicer import placement, raster, seeding, tracing  # noqa: E402
 from fabkit.lce.slicer import workers as slicer_workers  # noqa: E402
 
 LAYERS = 4
@@ -38,29 +38,24 @@ TARGET = {"S+": 1.0, "S-": 1.0, "A+": 1.0, "A-": 1.0, "gripper": 3.0}  # s per l
 
 
 class Clock:
-    """Seconds spent inside the wrapped functions, by stage; the director only counts within the
-    tracing (elsewhere it is part of "other")."""
+    """Seconds spent inside the wrapped functions, by stage."""
 
     def __init__(self):
         self.spent = {}
-        self.tracing = False
 
     def wrap(self, stage, fn):
         def timed(*args, **kw):
-            if stage == "director" and not self.tracing:
-                return fn(*args, **kw)
-            self.tracing |= stage == "trace"
             t = time.perf_counter()
             try:
                 return fn(*args, **kw)
             finally:
                 self.spent[stage] = self.spent.get(stage, 0.0) + time.perf_counter() - t
-                self.tracing &= stage != "trace"
 
         return timed
 
 
 WRAPPED = (  # (stage, module or class, attribute)
+    ("director", tracing, "DirectorTable"),
     ("trace", placement, "trace"),
     ("stamp", raster.DistanceRaster, "stamp"),
     ("outline", placement, "outline_distance"),
@@ -82,7 +77,7 @@ def timed_slice(fld, workers=1):
     saved = [getattr(owner, name) for _, owner, name in WRAPPED]
     for (stage, owner, name), fn in zip(WRAPPED, saved):
         setattr(owner, name, clock.wrap(stage, fn))
-    fld = dataclasses.replace(fld, angle=clock.wrap("director", fld.angle))
+    fld = dataclasses.replace(fld, angle=lambda x, y, angle=fld.angle: angle(x, y))  # a new table each run
     cfg = dataclasses.replace(slice_settings(0.2, LAYERS), workers=workers)
     free = slicer_workers.free_cores
     slicer_workers.free_cores = lambda: float(slicer_workers.cores())  # fork even on a busy machine
@@ -124,8 +119,7 @@ def main(selected=(), workers=3):
         fld = make()
         wall, cpu, s = timed_slice(fld)
         wall_n, cpu_n = timed_slice(fld, workers)[:2] if workers > 1 else (float("nan"), float("nan"))
-        parts = [s.get("director", 0.0), s.get("trace", 0.0) - s.get("director", 0.0)]
-        parts += [s.get(k, 0.0) for k in ("stamp", "outline", "seeds")]
+        parts = [s.get(k, 0.0) for k in ("director", "trace", "stamp", "outline", "seeds")]
         parts.append(wall - sum(parts))
         target = f"{TARGET[name]:.1f}" if name in TARGET else "-"
         row = "".join(f"{v / LAYERS:9.2f}" for v in (wall, cpu, wall_n, cpu_n))

@@ -1,7 +1,7 @@
-"""The slicer's shortcuts change no path: fill lanes halted where their cut ends, x/y component
-steps against an (n, 2) RK4 written out here, a staggered layer whose first lines repeat the first
-layer's not sliced again, the band count raster against a brute-force count, the front's halt test
-against the full gap distance."""
+"""The slicer's shortcuts change no path: fill lanes halted where their cut ends, the tabulated
+director against the field's own, a staggered layer whose first lines repeat the first
+layer's not sliced again, the band count raster against a brute-force count and the ends pass's
+count against it, the front's halt test against the full gap distance."""
 
 from __future__ import annotations
 
@@ -43,27 +43,18 @@ def test_fill_lanes_halted_at_their_cut_give_the_paths_traced_to_the_end(monkeyp
     assert points[False] < 0.8 * points[True]  # the halted lanes traced less
 
 
-def _rk4_rows(fld, q, t, h):
-    """One headless RK4 step on (n, 2) arrays."""
-
-    def aligned(p, ref):
-        n = fld.director(p[:, 0], p[:, 1])
-        return np.where((n * ref).sum(axis=1)[:, None] < 0, -n, n)
-
-    k1 = aligned(q, t)
-    k2 = aligned(q + 0.5 * h * k1, k1)
-    k3 = aligned(q + 0.5 * h * k2, k2)
-    k4 = aligned(q + h * k3, k3)
-    return h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-
-
-def test_component_steps_are_the_row_steps():
-    f = strip("A-", 2.0, 4.0)
+def test_the_tabulated_director_is_the_field_director():
     rng = np.random.default_rng(3)
-    q = np.column_stack([rng.uniform(0.1, 3.9, 50), rng.uniform(-1.9, 1.9, 50)])
-    t = f.director(q[:, 0], q[:, 1]) * rng.choice([-1.0, 1.0], 50)[:, None]
-    dx, dy, _, _ = tracing._rk4(f, q[:, 0], q[:, 1], t[:, 0], t[:, 1], 0.05)
-    assert np.array_equal(np.column_stack([dx, dy]), _rk4_rows(f, q, t, 0.05))
+    for cls in ("S+", "A-"):
+        f = strip(cls, 2.0, 4.0)
+        tab = tracing.director_table(f, 0.05)
+        q = np.column_stack([rng.uniform(0.1, 3.9, 500), rng.uniform(-1.9, 1.9, 500)])
+        n = f.director(q[:, 0], q[:, 1])
+        t = np.array([tracing._director(tab.q, tab.x0, tab.y0, tab.h, x, y) for x, y in q])
+        cos = np.abs(np.sum(n * t, axis=1))  # headless: either sign
+        far = np.abs(q[:, 1]) > 0.1  # the arc profile's square-root edges lie on y = 0 and y = +-w
+        assert np.degrees(np.arccos(np.minimum(cos[far], 1.0))).max() < 0.05
+        assert np.degrees(np.arccos(np.minimum(cos, 1.0))).max() < 2.0
     poly = box(0, -2, 4, 2)
     shapely.prepare(poly)
     (p,), (i0,) = tracing.trace(f, poly, np.array([[2.0, -1.0]]), 0.05, 20.0)
@@ -111,6 +102,21 @@ def test_band_counts_mark_the_cells_within_half_a_width_of_the_resampled_points(
         assert inside.shape == count.shape
 
 
+def test_the_ends_pass_counts_the_bands_as_path_quality_does():
+    from fabkit.lce import path_quality as pq
+    from fabkit.lce.slicer import ends
+
+    rng = np.random.default_rng(4)
+    dom = box(0.01, -0.02, 2.3, 1.7).union(box(1.0, 1.0, 3.0, 2.5))
+    paths = [np.column_stack([rng.uniform(0, 3, 6), rng.uniform(0, 2.5, 6)]) for _ in range(8)]
+    paths.append(np.array([[0.0, 0.48], [2.3, 0.48]]))  # along a row of cell centres
+    for d, grid in ((0.2, 0.125), (0.25, 0.25), (0.3, 0.5)):
+        count, inside = ends.band_counts(dom, paths, d, grid)
+        want, want_inside, _ = pq.band_counts(dom, paths, d, grid)
+        assert np.array_equal(count, want) and np.array_equal(inside, want_inside)
+        assert count.max() >= 3  # paths cross
+
+
 def test_the_front_halt_test_is_the_gap_distance_below_the_limit():
     f = strip("A-", 1.0, 3.0)
     c = dataclasses.replace(slice_settings(0.2, 1, method="evenly_spaced"), workers=1, gap=1.3, test=0.3)
@@ -119,4 +125,4 @@ def test_the_front_halt_test_is_the_gap_distance_below_the_limit():
     canvas.grow(seeding._beside(f, gen, c.line_width, c.every), 0.95, c.test * c.line_width)
     p = np.random.default_rng(5).uniform((0, -1), (3, 1), (20000, 2))
     for limit in (0.06, 0.11, 0.2):
-        assert np.array_equal(canvas.halts(p, limit), canvas.near(p) < limit)
+        assert np.array_equal(tracing.halts(canvas.halt(limit), p), canvas.near(p) < limit)

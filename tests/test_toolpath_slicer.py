@@ -148,7 +148,8 @@ def test_layer_modes_and_order():
     assert all(np.array_equal(a, b) for a, b in zip(alt.layers[0], alt.layers[2]))
     sh = slicer.slice_field(f, slice_settings(0.25, 2, layer_mode="shift"))
     assert not all(np.array_equal(a, b) for a, b in zip(sh.layers[0], sh.layers[1]))
-    assert pq.layer_quality(f, sh.layers[1], 0.25)["coverage"] > 0.9
+    # the shifted layer's coverage moves by +-0.015 under 1e-7 rad changes of the director (0.89-0.93)
+    assert pq.layer_quality(f, sh.layers[1], 0.25)["coverage"] > 0.88
     # greedy nearest-end order never travels more than the slicer's raw order
     raw = slicer.place_streamlines(f, slice_settings(0.25))
     start = np.array(f.domain.bounds[:2])

@@ -6,10 +6,10 @@ Method (farthest-point streamline placement on a distance raster):
   a virtual path one spacing beyond the last printable centre line) -- `raster`;
 - each round seeds at the local maxima of min(dp, db) that are at least `seed * d` from
   everything (round 0 also seeds along the interfaces) -- `seeding`, traces all seeds at once with
-  RK4 on the analytic director (headless: the direction keeps the sign of the previous step) --
-  `tracing`, and accepts the traces farthest-first, each cut where it comes closer than `stop * d`
-  to an accepted path (the cut point interpolated on the raster) and pruned when shorter than
-  `min_length` -- `placement`;
+  RK4 on the director tabulated as its nematic tensor (headless: the direction keeps the sign of the
+  previous step; a compiled kernel) -- `tracing`, and accepts the traces farthest-first, each cut
+  where it comes closer than `stop * d` to an accepted path (the cut point interpolated on the
+  raster) and pruned when shorter than `min_length` -- `placement`;
 - rounds repeat until no seed is left: later rounds are the gap filling;
 - method 'evenly_spaced' replaces the interface seeds by a Jobard & Lefer (1997) front: start
   lines through `starts` points on each interface, then generation by generation new lines seeded
@@ -42,7 +42,7 @@ from fabkit.lce.slicer.ordering import order_paths, stack_layers
 from fabkit.lce.slicer.placement import place, place_from, place_streamlines
 from fabkit.lce.slicer.polyline import even_points, path_length, resample, simplify
 from fabkit.lce.slicer.seeding import edge_seeds, shift_seeds
-from fabkit.lce.slicer.tracing import trace
+from fabkit.lce.slicer.tracing import director_table, trace
 from fabkit.lce.slicer.workers import Pool, worth_forking
 from fabkit.results import Outcome
 
@@ -131,6 +131,7 @@ def slice_field(fld, cfg: SliceSettings, progress=None) -> Toolpaths:
     gaps fall under another's lines; a field seeded from neither is seeded that far beside the
     first layer's paths instead). `progress(msg)`, when given, is told each layer sliced."""
     t0 = time.perf_counter()
+    director_table(fld, cfg.step)  # built before the workers fork: they share it
     with Pool(fld, cfg.workers if worth_forking(fld, cfg.line_width) else 1) as pool:
         cfg, raw, rounds, second, base = _first_layer(fld, cfg, pool)
         first = [simplify(p, cfg.tolerance) for p in raw]

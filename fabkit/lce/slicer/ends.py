@@ -18,41 +18,59 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from fabkit.lce.slicer.polyline import arc_lengths, path_length, points_at, resample
 from fabkit.lce.slicer.tracing import trace
 
 
 class _Counts:
-    """Distinct paths within d/2 of every cell centre of a raster over the shape, and the inside mask."""
+    """Distinct paths within d/2 of every cell centre of a raster over the shape, and the inside mask:
+    path_quality.band_counts's raster (the same rule, compiled: `band_counts`)."""
 
     def __init__(self, domain, paths, d, grid):
-        from fabkit.lce.path_quality import band_counts
-
-        count, inside, _ = band_counts(domain, paths, d, grid)
-        self.count, self.inside = count, inside
+        self.count, self.inside = band_counts(domain, paths, d, grid)
         self.h = grid * d
         self.x0, self.y0 = domain.bounds[:2]
         self.r = 0.5 * d
 
-    def window(self, pts):
-        """Row, column and centre of every raster cell within d/2 of the box around `pts`."""
-        h, r = self.h, self.r
-        lo = np.floor((pts.min(axis=0) - r - (self.x0, self.y0)) / h).astype(int)
-        hi = np.ceil((pts.max(axis=0) + r - (self.x0, self.y0)) / h).astype(int)
-        ny, nx = self.count.shape
-        cols, rows = np.arange(max(lo[0], 0), min(hi[0], nx)), np.arange(max(lo[1], 0), min(hi[1], ny))
-        jj, ii = np.meshgrid(cols, rows)
-        ii, jj = ii.ravel(), jj.ravel()
-        xy = np.column_stack([self.x0 + (jj + 0.5) * h, self.y0 + (ii + 0.5) * h])
-        return ii, jj, xy
+
+def band_counts(domain, paths, d, grid):
+    """(count, inside) as path_quality.band_counts(domain, paths, d, grid) gives them: the distinct
+    paths (resampled every half cell) within d/2 of each cell centre of a raster of grid * d cells from
+    the shape's lower left corner, and the mask of the cell centres inside the shape."""
+    from fabkit.lce import path_quality
+
+    _, inside, _ = path_quality.band_counts(domain, [], d, grid)  # the inside mask (cached there)
+    h, r = grid * d, 0.5 * d
+    m = int(math.ceil(r / h)) + 1
+    oi, oj = np.mgrid[-m : m + 1, -m : m + 1]
+    disc = np.hypot(oi, oj) <= r / h + 0.75  # farther offsets can never be within r
+    # offsets within r of every point of the centre cell (a margin far above rounding): not tested
+    sure = np.hypot(np.abs(oi) + 0.5, np.abs(oj) + 0.5) <= r / h - 0.01
+    count = np.zeros(inside.shape, np.int32)
+    last = np.full(inside.shape, -1)
+    x0, y0 = domain.bounds[:2]
+    for k, p in enumerate(paths):
+        q = resample(np.asarray(p, float), 0.5 * h)
+        _count_path(count, last, k, q, x0, y0, h, r, oi[disc], oj[disc], sure[disc])
+    return count, inside
 
 
-def _within(xy, pts, r):
-    """Mask (cells, points) of the cell centres xy within r of the points."""
-    dx = xy[:, 0:1] - pts[None, :, 0]
-    dy = xy[:, 1:2] - pts[None, :, 1]
-    return dx * dx + dy * dy <= r * r
+@njit(cache=True)
+def _count_path(count, last, k, q, x0, y0, h, r, oi, oj, sure):
+    """Count path k once in every cell within r of one of its points q."""
+    ny, nx = count.shape
+    for n in range(len(q)):
+        ci = int(math.floor((q[n, 1] - y0) / h))
+        cj = int(math.floor((q[n, 0] - x0) / h))
+        for o in range(len(oi)):
+            i, j = ci + oi[o], cj + oj[o]
+            if i < 0 or i >= ny or j < 0 or j >= nx or last[i, j] == k:
+                continue
+            if sure[o] or math.hypot(x0 + (j + 0.5) * h - q[n, 0], y0 + (i + 0.5) * h - q[n, 1]) <= r:
+                count[i, j] += 1
+                last[i, j] = k
 
 
 def extensions(fld, poly, paths, step, reach):
@@ -76,17 +94,39 @@ def extensions(fld, poly, paths, step, reach):
 
 
 def _fixed_points(c, s, lo, n, moving, ds, r):
-    """Points (ds apart) of the part of the path c that stays, up to arc length lo, near `moving`."""
-    part = resample(c[: min(np.searchsorted(s, lo, side="right"), n)], ds)
-    part = np.vstack([part, points_at(c, s, [lo])]) if len(part) else points_at(c, s, [lo])
-    near = np.abs(part - moving.mean(axis=0)) <= np.ptp(moving, axis=0) / 2 + 3 * r
-    return part[np.all(near, axis=1)]
+    """Points (ds apart) of the part of the path c that stays, up to arc length lo, in the box of
+    `moving` widened by 3 r (every point that can lie within r of a cell within r of `moving`)."""
+    m = min(int(np.searchsorted(s, lo, side="right")), n)
+    centre = 0.5 * (moving.min(axis=0) + moving.max(axis=0))
+    half = 0.5 * (moving.max(axis=0) - moving.min(axis=0)) + 3 * r
+    return _points_near(c[:m], points_at(c, s, [lo])[0], ds, centre, half)
+
+
+@njit(cache=True)
+def _points_near(part, last, ds, centre, half):
+    """The points of `part` resampled no more than ds apart (polyline.resample), then `last`, that lie
+    in the box centre +- half."""
+    pts = []
+    for i in range(len(part) - 1):
+        dx, dy = part[i + 1, 0] - part[i, 0], part[i + 1, 1] - part[i, 1]
+        k = max(1, int(math.ceil(math.sqrt(dx * dx + dy * dy) / ds)))
+        for j in range(k):
+            pts.append((part[i, 0] + dx * (j / k), part[i, 1] + dy * (j / k)))
+    if len(part):
+        pts.append((part[-1, 0], part[-1, 1]))
+    pts.append((last[0], last[1]))
+    keep = [p for p in pts if abs(p[0] - centre[0]) <= half[0] and abs(p[1] - centre[1]) <= half[1]]
+    out = np.empty((len(keep), 2))
+    for i in range(len(keep)):
+        out[i, 0], out[i, 1] = keep[i]
+    return out
 
 
 def _tune_end(counts, path, ext, gain, cost, trim, keep, keep_cover=True):
-    """(new path, covered-cell update) for the last end of `path`: its end moved to the arc length in
-    [L - trim, L + len(ext)] with the lowest cost over the cells that change (see module doc); `keep`
-    is the shortest length the path may be trimmed to; with `keep_cover` no trim opens a gap."""
+    """The path with its last end moved to the arc length in [L - trim, L + len(ext)] with the lowest
+    cost over the cells that change (see module doc), the count raster updated; None when no move
+    pays. `keep` is the shortest length the path may be trimmed to; with `keep_cover` no trim opens
+    a gap."""
     c = np.vstack([path, ext[1:]]) if len(ext) > 1 else path
     s = arc_lengths(c)
     L = s[len(path) - 1]
@@ -96,30 +136,68 @@ def _tune_end(counts, path, ext, gain, cost, trim, keep, keep_cover=True):
     if s[-1] - lo < ds:
         return None
     moving = points_at(c, s, u)
-    ii, jj, xy = counts.window(moving)
-    if len(ii) == 0:
+    fixed = _fixed_points(c, s, lo, len(path), moving, ds, counts.r)
+    k = _move_end(
+        counts.count, counts.inside, counts.x0, counts.y0, counts.h, counts.r,
+        moving, u, fixed, L, gain, cost, keep_cover,
+    )  # fmt: skip
+    if k < 0:
         return None
-    near = _within(xy, moving, counts.r)
-    first = np.where(near.any(axis=1), u[np.argmax(near, axis=1)], np.inf)  # covered once the end passes
-    fixed = _within(xy, _fixed_points(c, s, lo, len(path), moving, ds, counts.r), counts.r).any(axis=1)
-    own = fixed | (first <= L)
-    other = np.maximum(counts.count[ii, jj] - own, 0)
-    w = np.where(other == 0, -gain, cost) * counts.inside[ii, jj] * ~fixed
-    order = np.argsort(first, kind="stable")
-    total = np.concatenate([[0.0], np.cumsum(w[order])])
-    # cost of an end at u[k]: the cells first covered at or before u[k]
-    at = total[np.searchsorted(first[order], u, side="right")]
-    now = total[np.searchsorted(first[order], L, side="right")]
-    if keep_cover:  # no trim back past a cell that only this end covers
-        alone = (w < 0) & (first <= L)
-        at[u < (first[alone].max() if alone.any() else -np.inf)] = np.inf
-    k = int(np.argmin(at))
-    if at[k] > now - 0.5 * min(gain, cost):  # not worth a change (half a cell)
-        return None
-    t = u[k]
-    new = np.vstack([c[s < t], points_at(c, s, [t])])
-    covered = fixed | (first <= t)
-    return new, (ii, jj, covered.astype(int) - own.astype(int))
+    return np.vstack([c[s < u[k]], points_at(c, s, u[k : k + 1])])
+
+
+@njit(cache=True)
+def _first_near(pts, cx, cy, r2):
+    """Index of the first point within sqrt(r2) of (cx, cy); -1 when none is."""
+    for k in range(len(pts)):
+        if (cx - pts[k, 0]) ** 2 + (cy - pts[k, 1]) ** 2 <= r2:
+            return k
+    return -1
+
+
+@njit(cache=True)
+def _move_end(count, inside, x0, y0, h, r, moving, u, fixed, L, gain, cost, keep_cover):
+    """Index k of the end position moving[k] (arc length u[k]) with the lowest cost, the count raster
+    updated for it; -1 when none gains half a cell. A cell within r of the end's points is covered
+    once the end passes its first point within r; `fixed` are the points of the part that stays."""
+    ny, nx = count.shape
+    j0 = max(int(math.floor((moving[:, 0].min() - r - x0) / h)), 0)
+    j1 = min(int(math.ceil((moving[:, 0].max() + r - x0) / h)), nx)
+    i0 = max(int(math.floor((moving[:, 1].min() - r - y0) / h)), 0)
+    i1 = min(int(math.ceil((moving[:, 1].max() + r - y0) / h)), ny)
+    nu, r2 = len(u), r * r
+    first = np.full((max(i1 - i0, 0), max(j1 - j0, 0)), -1)  # index of the first point within r
+    stays = np.zeros(first.shape, np.bool_)  # within r of the part that stays
+    bins = np.zeros(nu)  # weight of the cells first covered at u[k]
+    now, alone = 0.0, -np.inf
+    for i in range(i0, i1):
+        cy = y0 + (i + 0.5) * h
+        for j in range(j0, j1):
+            cx = x0 + (j + 0.5) * h
+            k0, fx = _first_near(moving, cx, cy, r2), _first_near(fixed, cx, cy, r2) >= 0
+            first[i - i0, j - j0], stays[i - i0, j - j0] = k0, fx
+            if k0 < 0 or fx or not inside[i, j]:
+                continue
+            own = u[k0] <= L
+            w = -gain if count[i, j] - own <= 0 else cost  # a gap closed (gain) or an overlap made (cost)
+            bins[k0] += w
+            if own:
+                now += w
+                if keep_cover and w < 0:
+                    alone = max(alone, u[k0])  # no trim back past a cell only this end covers
+    at = np.cumsum(bins)
+    allowed = np.nonzero(u >= alone)[0]
+    best = allowed[np.argmin(at[allowed])] if len(allowed) else -1
+    if best < 0 or at[best] > now - 0.5 * min(gain, cost):
+        return -1
+    t = u[best]
+    for i in range(i0, i1):
+        for j in range(j0, j1):
+            k0, fx = first[i - i0, j - j0], stays[i - i0, j - j0]
+            was = fx or (k0 >= 0 and u[k0] <= L)
+            now_ = fx or (k0 >= 0 and u[k0] <= t)
+            count[i, j] = max(count[i, j] + int(now_) - int(was), 0)
+    return best
 
 
 def tune_ends(fld, poly, paths, d, step, reach, trim, min_length, grid=0.125, ratio=1.0, keep_cover=True):
@@ -144,10 +222,7 @@ def tune_ends(fld, poly, paths, d, step, reach, trim, min_length, grid=0.125, ra
         ext = extensions(fld, poly, cur, step, reach)
         for k, p, e in zip(open_, cur, ext):
             keep = max(min_length + counts.h, 0.5 * path_length(p))
-            res = _tune_end(counts, p, e, gain, cost, trim, keep, keep_cover)
-            if res is None:
-                continue
-            new, (ii, jj, delta) = res
-            counts.count[ii, jj] = np.maximum(counts.count[ii, jj] + delta, 0)
-            paths[k] = new if side else new[::-1]
+            new = _tune_end(counts, p, e, gain, cost, trim, keep, keep_cover)
+            if new is not None:
+                paths[k] = new if side else new[::-1]
     return paths

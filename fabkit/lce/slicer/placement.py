@@ -11,7 +11,7 @@ from fabkit.lce.slicer.ends import tune_ends
 from fabkit.lce.slicer.ordering import join_loops
 from fabkit.lce.slicer.polyline import path_length
 from fabkit.lce.slicer.raster import DistanceRaster, outline_distance
-from fabkit.lce.slicer.tracing import inside, trace
+from fabkit.lce.slicer.tracing import Halt, Steer, inside, trace
 from fabkit.parameters import ParameterError
 
 
@@ -32,7 +32,7 @@ class Canvas:
         self.ras = DistanceRaster(poly.bounds, cfg.grid * d, cfg.reach * d)
         self.X, self.Y, self.inside, self.db = outline_distance(self.ras, poly, d)
         self.max_length = 2.0 * fld.domain.length
-        self.steer = self.ras.steerer(d, cfg.steer_gain, cfg.steer_max) if cfg.steer_max > 0 else None
+        self.steer = Steer(self.ras, d, cfg.steer_gain, cfg.steer_max) if cfg.steer_max > 0 else None
         self.paths = []
 
     def outline(self, p):
@@ -59,20 +59,10 @@ class Canvas:
         d2 = np.where(v < d1 + 0.5 * d - 0.05 * d, v + 0.5 * d, np.inf)
         return np.minimum(d1, cfg.test * d + d1 + d2 - cfg.gap * d)
 
-    def halts(self, p, limit):
-        """near(p) < limit, the gap term evaluated only where it can decide: below `limit` the nearest
-        path decides alone, and from limit + (gap - test - 1/2) d on the gap term cannot come below
-        `limit` (the space across p, D2, is at least d/2)."""
-        d1 = self.ras.sample(p)
-        out = d1 < limit
+    def halt(self, limit):
+        """The rule that ends a front lane where near(p) < limit (tracing.Halt)."""
         cfg = self.cfg
-        if cfg.gap <= 0:
-            return out
-        d = cfg.line_width
-        open_ = ~out & ~(d1 >= limit + (cfg.gap - cfg.test - 0.5) * d + 1e-9 * d)  # NaN stays open
-        if open_.any():
-            out[open_] = self.near(p[open_]) < limit
-        return out
+        return Halt(self.ras, limit, cfg.gap, cfg.test, cfg.line_width)
 
     def trace(self, seeds, halt=None, untraced=None):
         return trace(self.fld, self.poly, seeds, self.cfg.step, self.max_length, self.steer, halt, untraced)
@@ -100,7 +90,7 @@ class Canvas:
         if len(seeds) == 0:
             return []
         seeds = seeds[self.free(seeds) >= free * d]
-        traces, idx = self.trace(seeds, lambda q: self.halts(q, limit))
+        traces, idx = self.trace(seeds, self.halt(limit))
         new = []
         for pth, i0 in zip(traces, idx):
             if len(pth) < 2:
@@ -204,7 +194,7 @@ def _accept_farthest_first(canvas, cfg, seeds, tried):
     free = canvas.free(seeds)
     limit = cfg.stop * d
     # a lane ends at its first point within `limit` of a path: the cut below keeps nothing beyond it
-    halt = lambda q: canvas.ras.sample(q) < limit  # noqa: E731
+    halt = Halt(canvas.ras, limit)
     traces, idx = canvas.trace(seeds, halt, untraced=free < cfg.seed * d)  # these fail the seed check below
     for k in np.lexsort((np.arange(len(seeds)), -free)):
         pth, i0 = traces[k], idx[k]

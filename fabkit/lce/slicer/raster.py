@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from fabkit.lce.slicer.polyline import resample
 from fabkit.parameters import ParameterError
@@ -38,8 +39,6 @@ class DistanceRaster:
         # only offsets whose cell centre can lie within the cutoff of a point in the centre cell
         disc = np.hypot(oi, oj) <= cutoff / h + 0.75
         self.oi, self.oj = oi[disc], oj[disc]
-        self.reach = r  # no offset reaches further than r cells
-        self.oflat = self.oi * self.nx + self.oj
         self.xs = self.x0 + (np.arange(self.nx) + 0.5) * self.h  # cell centres (as in centres())
         self.ys = self.y0 + (np.arange(self.ny) + 0.5) * self.h
 
@@ -58,93 +57,89 @@ class DistanceRaster:
 
     def sample_xy(self, x, y):
         """Bilinear interpolation at the points (x, y)."""
-        fx = (x - self.x0) / self.h - 0.5
-        fy = (y - self.y0) / self.h - 0.5
-        # minimum/maximum instead of np.clip: same values, much less overhead on small arrays;
-        # truncation instead of floor: they differ only below 0, where both clamp to 0
-        j = np.minimum(np.maximum(fx.astype(int), 0), self.nx - 2)
-        i = np.minimum(np.maximum(fy.astype(int), 0), self.ny - 2)
-        tx = np.minimum(np.maximum(fx - j, 0.0), 1.0)
-        ty = np.minimum(np.maximum(fy - i, 0.0), 1.0)
-        d, k, sx = self.d.reshape(-1), i * self.nx + j, 1 - tx
-        return (d.take(k) * sx + d.take(k + 1) * tx) * (1 - ty) + (
-            d.take(k + self.nx) * sx + d.take(k + self.nx + 1) * tx
-        ) * ty
+        x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+        return _sample_all(self.d, self.x0, self.y0, self.h, x.ravel(), y.ravel()).reshape(x.shape)
 
     def gradient(self, p):
         """Central-difference gradient of the bilinear distance at p."""
         return self.sample_with_gradient(p)[1]
 
     def sample_with_gradient(self, p):
-        """(sample(p), gradient(p)) from one interpolation of the five stencil points."""
+        """(sample(p), gradient(p))."""
         D, gx, gy = self.sample_with_gradient_xy(p[:, 0], p[:, 1])
         return D, np.column_stack([gx, gy])
 
     def sample_with_gradient_xy(self, x, y):
         """(sample, gradient x, gradient y) at the points (x, y), central differences of the
-        bilinear distance over half a cell, from one interpolation of the five stencil points."""
-        e, n = 0.5 * self.h, len(x)
-        s = self.sample_xy(np.concatenate([x, x + e, x - e, x, x]), np.concatenate([y, y, y, y + e, y - e]))
-        w = 2 * e
-        return s[:n], (s[n : 2 * n] - s[2 * n : 3 * n]) / w, (s[3 * n : 4 * n] - s[4 * n :]) / w
-
-    def steerer(self, target, gain, max_turn):
-        """Turn steps toward the distance `target` from the nearest accepted path: by
-        clip(gain (target - D) / target, +-max_turn) away from it, only where the nearest path
-        lies to the side (not ahead) and within the cutoff. The steerer takes and returns x and y
-        components: steer(x, y, dx, dy) -> (dx, dy)."""
-        near = 0.98 * self.cutoff
-
-        def steer(x, y, dx, dy):
-            D, gx, gy = self.sample_with_gradient_xy(x, y)
-            L = np.maximum(np.sqrt(dx * dx + dy * dy), 1e-300)
-            tx, ty = dx / L, dy / L
-            along = (gx * tx + gy * ty) + 0.0  # + 0.0: the signed zeros of np.sum
-            px, py = gx - along * tx, gy - along * ty
-            gn = np.sqrt(px * px + py * py)
-            a = np.minimum(np.maximum(gain * (target - D) / target, -max_turn), max_turn)
-            a[~((D < near) & (gn > 0.5))] = 0.0
-            gn = np.maximum(gn, 1e-300)
-            ca, sa = np.cos(a), np.sin(a)
-            return (ca * tx + sa * (px / gn)) * L, (ca * ty + sa * (py / gn)) * L
-
-        return steer
+        bilinear distance over half a cell."""
+        x, y = np.asarray(x, float).ravel(), np.asarray(y, float).ravel()
+        args = (self.d, self.x0, self.y0, self.h, x, y)
+        return _sample_all(*args), *_gradient_all(*args)
 
     def stamp(self, path):
         """Lower the distances by those to the polyline (resampled every half cell: the distance to the
         chord between samples is then off by at most (h/4)^2 / (2 r))."""
         q = resample(path, 0.5 * self.h)
-        ci = np.floor((q[:, 1] - self.y0) / self.h).astype(int)
-        cj = np.floor((q[:, 0] - self.x0) / self.h).astype(int)
-        if self._disc_on_raster(ci, cj):
-            self._stamp_inside(q, ci, cj)
-            return
-        ii = ci[:, None] + self.oi[None, :]
-        jj = cj[:, None] + self.oj[None, :]
-        ok = (ii >= 0) & (ii < self.ny) & (jj >= 0) & (jj < self.nx)
-        xc = self.x0 + (jj + 0.5) * self.h
-        yc = self.y0 + (ii + 0.5) * self.h
-        dist = np.hypot(xc - q[:, 0:1], yc - q[:, 1:2])
-        ok &= dist < self.cutoff
-        flat = (ii * self.nx + jj)[ok]
-        np.minimum.at(self.d.reshape(-1), flat, dist[ok])
+        _stamp(self.d, self.xs, self.ys, self.x0, self.y0, self.h, np.ascontiguousarray(q), self.oi, self.oj)
 
-    def _disc_on_raster(self, ci, cj) -> bool:
-        """Whether every offset of every cell (ci, cj) lies on the raster."""
-        r = self.reach
-        if len(ci) == 0:
-            return False
-        return min(ci.min(), cj.min()) >= r and ci.max() < self.ny - r and cj.max() < self.nx - r
 
-    def _stamp_inside(self, q, ci, cj):
-        """The stamp of points whose whole disc of offsets lies on the raster: centre offsets per row
-        and column of the disc's box from the centre tables, spread over the disc; no cutoff mask
-        (a distance beyond the cutoff never lowers a cell: all start at it)."""
-        box = np.arange(-self.reach, self.reach + 1)
-        dx = (self.xs[cj[:, None] + box] - q[:, 0:1]).take(self.oj + self.reach, axis=1)
-        dy = (self.ys[ci[:, None] + box] - q[:, 1:2]).take(self.oi + self.reach, axis=1)
-        flat = (ci * self.nx + cj)[:, None] + self.oflat
-        np.minimum.at(self.d.reshape(-1), flat.ravel(), np.hypot(dx, dy).ravel())
+@njit(cache=True)
+def _stamp(D, xs, ys, x0, y0, h, q, oi, oj):
+    """D lowered to the distance from every cell centre within the disc offsets of each point's cell
+    to the point (a distance beyond the cutoff never lowers a cell: all start at it)."""
+    ny, nx = D.shape
+    for k in range(len(q)):
+        ci = int(math.floor((q[k, 1] - y0) / h))
+        cj = int(math.floor((q[k, 0] - x0) / h))
+        for o in range(len(oi)):
+            i, j = ci + oi[o], cj + oj[o]
+            if 0 <= i < ny and 0 <= j < nx:
+                dx, dy = xs[j] - q[k, 0], ys[i] - q[k, 1]
+                d2 = dx * dx + dy * dy
+                if d2 < D[i, j] * D[i, j]:
+                    D[i, j] = math.sqrt(d2)
+
+
+@njit(cache=True)
+def _sample(D, x0, y0, h, x, y):
+    """Bilinear interpolation of the cell-centred raster D at (x, y) (NaN at undefined points)."""
+    if not (math.isfinite(x) and math.isfinite(y)):
+        return math.nan
+    ny, nx = D.shape
+    fx = (x - x0) / h - 0.5
+    fy = (y - y0) / h - 0.5
+    # truncation instead of floor: they differ only below 0, where both clamp to 0
+    j = min(max(int(fx), 0), nx - 2)
+    i = min(max(int(fy), 0), ny - 2)
+    tx = min(max(fx - j, 0.0), 1.0)
+    ty = min(max(fy - i, 0.0), 1.0)
+    sx = 1 - tx
+    return (D[i, j] * sx + D[i, j + 1] * tx) * (1 - ty) + (D[i + 1, j] * sx + D[i + 1, j + 1] * tx) * ty
+
+
+@njit(cache=True)
+def _gradient(D, x0, y0, h, x, y):
+    """Central differences of the bilinear raster over half a cell."""
+    e = 0.5 * h
+    gx = (_sample(D, x0, y0, h, x + e, y) - _sample(D, x0, y0, h, x - e, y)) / (2 * e)
+    gy = (_sample(D, x0, y0, h, x, y + e) - _sample(D, x0, y0, h, x, y - e)) / (2 * e)
+    return gx, gy
+
+
+@njit(cache=True)
+def _sample_all(D, x0, y0, h, x, y):
+    out = np.empty(len(x))
+    for k in range(len(x)):
+        out[k] = _sample(D, x0, y0, h, x[k], y[k])
+    return out
+
+
+@njit(cache=True)
+def _gradient_all(D, x0, y0, h, x, y):
+    gx, gy = np.empty(len(x)), np.empty(len(x))
+    for k in range(len(x)):
+        gx[k], gy[k] = _gradient(D, x0, y0, h, x[k], y[k])
+    return gx, gy
 
 
 _OUTLINES: dict = {}  # the last few outline rasters: every layer of a slice shares its outline

@@ -1,13 +1,25 @@
-"""Streamline integration: RK4 on the headless director, all seeds at once, both ways.
+"""Streamline integration: RK4 on the headless director, all seeds of a batch, both ways, in one
+compiled call (numba).
 
-The lanes (two per seed) are stepped in lockstep on compact arrays of the lanes still running, so
-a step costs a fixed number of numpy calls whatever the number of lanes."""
+The director is tabulated once per field as the nematic tensor (cos 2 psi, sin 2 psi) on nodes half
+an RK step apart and interpolated bilinearly (headless by construction: psi and psi + pi give the
+same tensor); the outline's inside test is an exact crossing count over the edges of the point's row
+band; the spacing control (`Steer`) and the halt rules (`Halt`) are the distance-raster rules of
+placement, evaluated in the same kernel. Each lane (two per seed) is integrated on its own: the
+lanes of a batch do not depend on each other, except that a lane closing an orbit ends its partner
+at the same step."""
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
+
+from fabkit.lce.slicer.raster import _gradient, _sample
+
+MAX_NODES = 8_000_000  # nodes of one director table (two float64 components: 128 MB)
 
 
 def inside(poly, p):
@@ -17,152 +29,355 @@ def inside(poly, p):
     return shapely.contains_xy(poly, p[:, 0], p[:, 1])
 
 
-def _aligned(field, x, y, rx, ry):
-    """Director (x and y components) at the points (x, y) with the sign that continues (rx, ry)
-    (headless field -> oriented step)."""
-    psi = field.angle(x, y)
-    c, s = np.cos(psi), np.sin(psi)
-    back = c * rx + s * ry < 0
-    np.negative(c, out=c, where=back)
-    np.negative(s, out=s, where=back)
+# ---------------------------------------------------------------------------------------------
+# what the kernel reads: director table, outline edges, spacing and halt rules
+# ---------------------------------------------------------------------------------------------
+class DirectorTable:
+    """cos 2 psi and sin 2 psi (`q`) of a field at the nodes (x0 + j h, y0 + i h) over its domain (padded)."""
+
+    def __init__(self, fld, h, pad):
+        x0, y0, x1, y1 = fld.domain.bounds
+        span = max(x1 - x0, y1 - y0) + 2 * pad
+        h = max(h, span / math.sqrt(MAX_NODES))  # a huge shape: coarser nodes, not a memory blow-up
+        self.x0, self.y0, self.h = x0 - pad, y0 - pad, h
+        nx = int(math.ceil((x1 - x0 + 2 * pad) / h)) + 2
+        ny = int(math.ceil((y1 - y0 + 2 * pad) / h)) + 2
+        X, Y = np.meshgrid(self.x0 + h * np.arange(nx), self.y0 + h * np.arange(ny))
+        psi = np.asarray(fld.angle(X, Y), float)
+        self.q = np.stack([np.cos(2 * psi), np.sin(2 * psi)], axis=-1)  # (ny, nx, 2): one cache line
+
+
+_TABLES: dict = {}  # the last few tables, by field angle: every slice of a field shares one
+
+
+def director_table(fld, step) -> DirectorTable:
+    """The field's director table with nodes half an RK step apart (built once per field and step)."""
+    key = (id(fld.angle), fld.domain.wkb, step)
+    hit = _TABLES.get(key)
+    if hit is None or hit[0] is not fld.angle:
+        if len(_TABLES) >= 3:
+            del _TABLES[next(iter(_TABLES))]
+        hit = _TABLES[key] = (fld.angle, DirectorTable(fld, 0.5 * step, 2 * step))
+    return hit[1]
+
+
+class Outline:
+    """A polygon's edges (x1, y1, x2, y2) bucketed by horizontal bands of height h (CSR: the edges of
+    band k are edges[index[start[k]:start[k + 1]]])."""
+
+    def __init__(self, poly, h):
+        import shapely
+
+        rings = [np.asarray(r.coords) for g in shapely.get_parts(poly) for r in [g.exterior, *g.interiors]]
+        self.edges = np.vstack([np.hstack([r[:-1], r[1:]]) for r in rings]) if rings else np.zeros((0, 4))
+        e = self.edges
+        self.y0 = float(poly.bounds[1]) - h
+        self.h = h
+        nb = int(math.ceil((poly.bounds[3] - self.y0) / h)) + 2
+        lo = np.floor((np.minimum(e[:, 1], e[:, 3]) - self.y0) / h).astype(int)
+        hi = np.floor((np.maximum(e[:, 1], e[:, 3]) - self.y0) / h).astype(int)
+        n = hi - lo + 1
+        band = np.repeat(lo, n) + np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)
+        which = np.repeat(np.arange(len(e)), n)
+        order = np.argsort(band, kind="stable")
+        self.index = which[order]
+        self.start = np.searchsorted(band[order], np.arange(nb + 1))
+
+
+_OUTLINES: dict = {}
+
+
+def outline_of(poly, h) -> Outline:
+    key = (id(poly), h)
+    hit = _OUTLINES.get(key)
+    if hit is None or hit[0] is not poly:
+        if len(_OUTLINES) >= 8:
+            del _OUTLINES[next(iter(_OUTLINES))]
+        hit = _OUTLINES[key] = (poly, Outline(poly, h))
+    return hit[1]
+
+
+@dataclass(frozen=True)
+class Steer:
+    """Spacing control: turn each step toward the distance `target` from the nearest accepted path by
+    clip(gain (target - D) / target, +-max_turn) away from it, only where the nearest path lies to the
+    side (not ahead) and within the raster's cutoff (`raster`: a DistanceRaster)."""
+
+    raster: object
+    target: float
+    gain: float
+    max_turn: float
+
+
+@dataclass(frozen=True)
+class Halt:
+    """End a lane after the step that reaches a point nearer than `limit` to an accepted path
+    (distance raster `raster`); with gap > 0 also where the space between the paths on both sides is
+    narrower than gap * d (placement.Canvas.near: min(D1, test d + D1 + D2 - gap d) < limit)."""
+
+    raster: object
+    limit: float
+    gap: float = 0.0
+    test: float = 0.0
+    d: float = 0.0
+
+
+_NO_RASTER = np.zeros((2, 2))
+
+
+def _raster_args(r):
+    if r is None:
+        return _NO_RASTER, 0.0, 0.0, 1.0
+    return r.d, r.x0, r.y0, r.h
+
+
+# ---------------------------------------------------------------------------------------------
+# the kernel
+# ---------------------------------------------------------------------------------------------
+@njit(cache=True)
+def _director(Q, x0, y0, h, x, y):
+    """Unit director (x, y components, sign arbitrary) at (x, y) from the tensor table."""
+    if not (math.isfinite(x) and math.isfinite(y)):
+        return math.nan, math.nan
+    ny, nx = Q.shape[0], Q.shape[1]
+    fx = min(max((x - x0) / h, 0.0), nx - 1.0)
+    fy = min(max((y - y0) / h, 0.0), ny - 1.0)
+    j = min(int(fx), nx - 2)
+    i = min(int(fy), ny - 2)
+    a, b = fx - j, fy - i
+    w00, w10, w01, w11 = (1 - a) * (1 - b), a * (1 - b), (1 - a) * b, a * b
+    c = w00 * Q[i, j, 0] + w10 * Q[i, j + 1, 0] + w01 * Q[i + 1, j, 0] + w11 * Q[i + 1, j + 1, 0]
+    s = w00 * Q[i, j, 1] + w10 * Q[i, j + 1, 1] + w01 * Q[i + 1, j, 1] + w11 * Q[i + 1, j + 1, 1]
+    r = math.sqrt(c * c + s * s)
+    if r != r:
+        return math.nan, math.nan
+    if r == 0.0:  # an isotropic mix (psi = 1/2 atan2(0, 0) = 0)
+        return 1.0, 0.0
+    # psi = 1/2 atan2(s, c) in (-pi/2, pi/2]: cos psi >= 0, sin psi with the sign of s
+    cc = c / r
+    cx, sy = math.sqrt(max(0.5 * (1.0 + cc), 0.0)), math.sqrt(max(0.5 * (1.0 - cc), 0.0))
+    return cx, (-sy if s < 0 else sy)
+
+
+@njit(cache=True)
+def _aligned(Q, x0, y0, h, x, y, rx, ry):
+    """Director at (x, y) with the sign that continues (rx, ry) (headless field -> oriented step)."""
+    c, s = _director(Q, x0, y0, h, x, y)
+    if c * rx + s * ry < 0:
+        return -c, -s
     return c, s
 
 
-def _rk4(field, x, y, tx, ty, h):
-    """One RK4 step of length h from (x, y), continuing the directions (tx, ty); returns
-    (step x, step y, k1, k4), each k an (x, y) pair. Component arrays: the same arithmetic as on
-    (n, 2) arrays, at half the calls."""
-    half = 0.5 * h
-    c1, s1 = _aligned(field, x, y, tx, ty)
-    c2, s2 = _aligned(field, x + half * c1, y + half * s1, c1, s1)
-    c3, s3 = _aligned(field, x + half * c2, y + half * s2, c2, s2)
-    c4, s4 = _aligned(field, x + h * c3, y + h * s3, c3, s3)
-    w = h / 6.0
-    return w * (c1 + 2 * c2 + 2 * c3 + c4), w * (s1 + 2 * s2 + 2 * s3 + s4), (c1, s1), (c4, s4)
+@njit(cache=True)
+def _inside(edges, index, start, ey0, eh, x, y):
+    """Crossing count of a ray to +x over the edges of the point's band (even: outside)."""
+    if not (math.isfinite(x) and math.isfinite(y)):
+        return False
+    k = int(math.floor((y - ey0) / eh))
+    if k < 0 or k >= len(start) - 1:
+        return False
+    odd = False
+    for n in range(start[k], start[k + 1]):
+        e = index[n]
+        x1, y1, x2, y2 = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
+        if (y1 > y) != (y2 > y) and x < x1 + (y - y1) * (x2 - x1) / (y2 - y1):
+            odd = not odd
+    return odd
 
 
-def _onto_outline(poly, a, k1, h):
-    """Last point inside `poly` along the Euler direction k1 from a, within one step (bisection)."""
-    d1 = np.where(np.isfinite(k1), k1, 0.0)
-    lo, hi = np.zeros(len(a)), np.full(len(a), h)
+@njit(cache=True)
+def _halted(HD, hx0, hy0, hh, limit, gap, test, d, x, y):
+    """The Halt rule at (x, y): the gap term evaluated only where it can decide (below `limit` the
+    nearest path decides alone; from limit + (gap - test - 1/2) d on the gap term cannot come below
+    `limit`, since the space across the point is at least d/2; NaN never halts)."""
+    d1 = _sample(HD, hx0, hy0, hh, x, y)
+    if d1 < limit:
+        return True
+    if gap <= 0 or d1 >= limit + (gap - test - 0.5) * d + 1e-9 * d:
+        return False
+    gx, gy = _gradient(HD, hx0, hy0, hh, x, y)
+    g = max(math.sqrt(gx * gx + gy * gy), 1e-300)
+    v = _sample(HD, hx0, hy0, hh, x + 0.5 * d * (gx / g), y + 0.5 * d * (gy / g))
+    # min(D1 + d/2, D2 - d/2) in the gap across the point: v + d/2 is D2 where v is below D1 + d/2
+    return v < d1 + 0.5 * d - 0.05 * d and test * d + d1 + (v + 0.5 * d) - gap * d < limit
+
+
+@njit(cache=True)
+def _halted_all(HD, hx0, hy0, hh, limit, gap, test, d, p):
+    out = np.zeros(len(p), np.bool_)
+    for k in range(len(p)):
+        out[k] = _halted(HD, hx0, hy0, hh, limit, gap, test, d, p[k, 0], p[k, 1])
+    return out
+
+
+def halts(halt, p):
+    """Mask of the points p (n, 2) where the Halt rule ends a lane."""
+    HD, hx0, hy0, hh = _raster_args(halt.raster)
+    p = np.ascontiguousarray(p, float)
+    return _halted_all(HD, hx0, hy0, hh, halt.limit, halt.gap, halt.test, halt.d, p)
+
+
+@njit(cache=True)
+def _steered(SD, x0, y0, h, target, gain, max_turn, near, x, y, dx, dy):
+    """The step (dx, dy) from (x, y) turned toward the distance `target` from the nearest accepted path
+    (`Steer`): only where that path lies to the side (not ahead) and within the cutoff (`near`)."""
+    D = _sample(SD, x0, y0, h, x, y)
+    if not D < near:
+        return dx, dy
+    gx, gy = _gradient(SD, x0, y0, h, x, y)
+    L = max(math.sqrt(dx * dx + dy * dy), 1e-300)
+    ux, uy = dx / L, dy / L
+    along = gx * ux + gy * uy
+    px, py = gx - along * ux, gy - along * uy  # the gradient across the step
+    gn = math.sqrt(px * px + py * py)
+    if not gn > 0.5:
+        return dx, dy
+    a = min(max(gain * (target - D) / target, -max_turn), max_turn)
+    ca, sa = math.cos(a), math.sin(a)
+    return (ca * ux + sa * (px / gn)) * L, (ca * uy + sa * (py / gn)) * L
+
+
+@njit(cache=True)
+def _onto_outline(edges, index, start, ey0, eh, x, y, cx, cy, h):
+    """Last point inside the outline along the Euler direction (cx, cy) from (x, y), within one step
+    (bisection: h / 4096)."""
+    ex = cx if math.isfinite(cx) else 0.0
+    ey = cy if math.isfinite(cy) else 0.0
+    lo, hi = 0.0, h
     for _ in range(12):
         mid = 0.5 * (lo + hi)
-        inn = inside(poly, a + mid[:, None] * d1)
-        lo = np.where(inn, mid, lo)
-        hi = np.where(inn, hi, mid)
-    return a + lo[:, None] * d1
-
-
-def _norm(v):
-    """Row norms of v (n, 2), the same values as np.linalg.norm(v, axis=1) at less overhead."""
-    return np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1])
-
-
-class _Lanes:
-    """The running lanes: lane index, position (x, y and the (n, 2) points), direction (tx, ty),
-    length travelled and seed (compact)."""
-
-    def __init__(self, seeds, n0, running):
-        m = len(seeds)
-        lane = np.nonzero(running)[0]
-        self.m = m
-        self.lane = lane
-        self.p = np.vstack([seeds, seeds])[lane]
-        t = np.vstack([n0, -n0])[lane]
-        self.x, self.y, self.tx, self.ty = self.p[:, 0], self.p[:, 1], t[:, 0], t[:, 1]
-        self.travelled = np.zeros(len(lane))
-        self.seed = seeds[lane % m]
-        self.stopped = np.zeros(2 * m, bool)  # lanes ended by their partner closing the loop
-
-    def advance(self, qn, tx, ty, moved, stop):
-        """Move to qn in the directions (tx, ty) and drop the lanes that stop here or whose partner
-        closed an orbit."""
-        keep = ~(stop | self.stopped[self.lane])
-        if keep.all():
-            self.p, self.tx, self.ty, self.travelled = qn, tx, ty, self.travelled + moved
+        if _inside(edges, index, start, ey0, eh, x + mid * ex, y + mid * ey):
+            lo = mid
         else:
-            self.lane = self.lane[keep]
-            self.p, self.tx, self.ty = qn[keep], tx[keep], ty[keep]
-            self.travelled = self.travelled[keep] + moved[keep]
-            self.seed = self.seed[keep]
-        self.x, self.y = self.p[:, 0], self.p[:, 1]
+            hi = mid
+    return x + lo * ex, y + lo * ey
 
 
-def _finite_or(a, b):
-    return np.where(np.isfinite(a), a, b)
+@njit(cache=True)
+def _lane(
+    out, x, y, tx, ty, h, nmax, Q, qx0, qy0, qh, edges, index, start, ey0, eh,
+    steer, SD, sx0, sy0, sh, target, gain, max_turn, near,
+    halt, HD, hx0, hy0, hh, limit, gap, test, d,
+):
+    """Integrate one lane from (x, y) (out[0]) continuing (tx, ty), at most nmax steps; writes the
+    points to out (room for nmax + 1) and returns (points, closed: whether it came back to its seed)."""
+    half, w = 0.5 * h, h / 6.0
+    sx, sy = x, y
+    travelled = 0.0
+    n = 1
+    for _ in range(nmax):
+        c1, s1 = _aligned(Q, qx0, qy0, qh, x, y, tx, ty)
+        c2, s2 = _aligned(Q, qx0, qy0, qh, x + half * c1, y + half * s1, c1, s1)
+        c3, s3 = _aligned(Q, qx0, qy0, qh, x + half * c2, y + half * s2, c2, s2)
+        c4, s4 = _aligned(Q, qx0, qy0, qh, x + h * c3, y + h * s3, c3, s3)
+        dx = w * (c1 + 2 * c2 + 2 * c3 + c4)
+        dy = w * (s1 + 2 * s2 + 2 * s3 + s4)
+        if steer:
+            dx, dy = _steered(SD, sx0, sy0, sh, target, gain, max_turn, near, x, y, dx, dy)
+        xn, yn = x + dx, y + dy
+        out_ = not _inside(edges, index, start, ey0, eh, xn, yn)
+        if out_:  # leaving (or undefined): end on the outline along the Euler direction
+            xn, yn = _onto_outline(edges, index, start, ey0, eh, x, y, c1, s1, h)
+        mx, my = xn - x, yn - y
+        moved = math.sqrt(mx * mx + my * my)
+        travelled += moved
+        stop = out_ or moved < 1e-3 * h
+        if halt and not stop:
+            stop = _halted(HD, hx0, hy0, hh, limit, gap, test, d, xn, yn)
+        closed = travelled > 8 * h and math.sqrt((xn - sx) ** 2 + (yn - sy) ** 2) < 0.6 * h
+        if closed:
+            xn, yn = sx, sy
+        out[n, 0], out[n, 1] = xn, yn
+        n += 1
+        if stop or closed:
+            return n, closed
+        x, y = xn, yn
+        tx = c4 if math.isfinite(c4) else c1
+        ty = s4 if math.isfinite(s4) else s1
+    return n, False
 
 
-def _step(field, poly, lanes, h, steer, halt):
-    """One RK4 step of every running lane: (new points, new directions x and y, length moved, stop
-    mask)."""
-    x, y = lanes.x, lanes.y
-    dx, dy, (c1, s1), (c4, s4) = _rk4(field, x, y, lanes.tx, lanes.ty, h)
-    if steer is not None:
-        dx, dy = steer(x, y, dx, dy)
-    xn, yn = x + dx, y + dy
-    qn = np.column_stack([xn, yn])
-    ok = np.isfinite(xn) & np.isfinite(yn)
-    ok[ok] = inside(poly, qn[ok])
-    # leaving (or undefined outside): end on the outline along the Euler direction
-    out = ~ok
-    if out.any():
-        qn[out] = _onto_outline(poly, lanes.p[out], np.column_stack([c1, s1])[out], h)
-        xn, yn = qn[:, 0], qn[:, 1]
-    ex, ey = xn - x, yn - y
-    moved = np.sqrt(ex * ex + ey * ey)
-    travelled = lanes.travelled + moved
-    stop = out | (moved < 1e-3 * h)
-    if halt is not None:
-        stop |= halt(qn)
-    # closed orbit: back at the seed after a real excursion (the forward lane keeps the loop)
-    back = (travelled > 8 * h) & (_norm(qn - lanes.seed) < 0.6 * h)
-    if back.any():
-        qn[back] = lanes.seed[back]
-        lanes.stopped[(lanes.lane[back] + lanes.m) % (2 * lanes.m)] = True
-        stop |= back
-    return qn, _finite_or(c4, c1), _finite_or(s4, s1), moved, stop
+@njit(cache=True)
+def _lanes(
+    buf, ends, closed, k0, P, T, running, h, nmax, Q, qx0, qy0, qh, edges, index, start, ey0, eh,
+    steer, SD, sx0, sy0, sh, target, gain, max_turn, near,
+    halt, HD, hx0, hy0, hh, limit, gap, test, d,
+):
+    """Lanes k0, k0 + 1, ... one after the other into buf (lane k ends before buf[ends[k]]) while a
+    whole lane still fits; returns the first lane not traced."""
+    pos = 0
+    for k in range(k0, len(P)):
+        if pos + nmax + 1 > len(buf):
+            return k
+        buf[pos, 0], buf[pos, 1] = P[k, 0], P[k, 1]
+        n = 1
+        if running[k]:
+            n, closed[k] = _lane(
+                buf[pos:], P[k, 0], P[k, 1], T[k, 0], T[k, 1], h, nmax, Q, qx0, qy0, qh,
+                edges, index, start, ey0, eh,
+                steer, SD, sx0, sy0, sh, target, gain, max_turn, near,
+                halt, HD, hx0, hy0, hh, limit, gap, test, d,
+            )
+        pos += n
+        ends[k] = pos
+    return len(P)
 
 
+# ---------------------------------------------------------------------------------------------
+# the batch
+# ---------------------------------------------------------------------------------------------
 def trace(field, poly, seeds, step, max_length, steer=None, halt=None, untraced=None):
-    """Streamlines through `seeds` (m, 2), both ways, until they leave `poly` (prepared shapely
-    polygon), stall or close on themselves. Returns (list of (n, 2) arrays, seed index in each).
-    `steer(x, y, dx, dy) -> (dx, dy)` may turn each step (x, y: points; dx, dy: steps; spacing control);
-    `halt(points) -> bool mask` ends a lane after the step that reaches a True point; the seeds
-    where the mask `untraced` is True are not traced (their path is the seed alone)."""
+    """Streamlines through `seeds` (m, 2), both ways, until they leave `poly` (shapely polygon), stall
+    or close on themselves. Returns (list of (n, 2) arrays, seed index in each).
+    `steer` (a Steer) may turn each step (spacing control); `halt` (a Halt) ends a lane after the step
+    that reaches a point it rules out; the seeds where the mask `untraced` is True are not traced
+    (their path is the seed alone)."""
     seeds = np.asarray(seeds, float).reshape(-1, 2)
     m = len(seeds)
     if m == 0:
         return [], []
     n0 = field.director(seeds[:, 0], seeds[:, 1])
     both = np.vstack([seeds, seeds])
-    running = np.all(np.isfinite(np.vstack([n0, -n0])), axis=1) & inside(poly, both)
+    t0 = np.vstack([n0, -n0])
+    running = np.all(np.isfinite(t0), axis=1) & inside(poly, both)
     if untraced is not None:
         running &= ~np.concatenate([untraced, untraced])
-    lanes = _Lanes(seeds, n0, running)
-    hist_lane, hist_pt = [np.arange(2 * m)], [both]  # every accepted step, lane by lane
-    for _ in range(int(math.ceil(max_length / step)) + 2):
-        if len(lanes.lane) == 0:
-            break
-        qn, tx, ty, moved, stop = _step(field, poly, lanes, step, steer, halt)
-        hist_lane.append(lanes.lane)
-        hist_pt.append(qn)
-        lanes.advance(qn, tx, ty, moved, stop)
-    return _by_seed(hist_lane, hist_pt, seeds)
+    tab = director_table(field, step)
+    ol = outline_of(poly, 4 * step)
+    SD, sx0, sy0, sh = _raster_args(steer.raster if steer is not None else None)
+    HD, hx0, hy0, hh = _raster_args(halt.raster if halt is not None else None)
+    st = steer if steer is not None else Steer(None, 1.0, 0.0, 0.0)
+    ht = halt if halt is not None else Halt(None, -math.inf)
+    near = 0.98 * steer.raster.cutoff if steer is not None else 0.0
+    nmax = int(math.ceil(max_length / step)) + 2
+    lanes, closed, ends = [], np.zeros(2 * m, bool), np.zeros(2 * m, np.int64)
+    k = 0
+    while k < 2 * m:  # buffers of about 64 points a lane (at least one whole lane)
+        buf = np.empty((64 * (2 * m - k) + nmax + 1, 2))
+        k1 = _lanes(
+            buf, ends, closed, k, both, t0, running, step, nmax,
+            tab.q, tab.x0, tab.y0, tab.h, ol.edges, ol.index, ol.start, ol.y0, ol.h,
+            steer is not None, SD, sx0, sy0, sh, st.target, st.gain, st.max_turn, near,
+            halt is not None, HD, hx0, hy0, hh, ht.limit, ht.gap, ht.test, ht.d,
+        )
+        lanes += [buf[(ends[j - 1] if j > k else 0) : ends[j]] for j in range(k, k1)]
+        k = k1
+    return _by_seed(lanes, closed, seeds)
 
 
-def _by_seed(hist_lane, hist_pt, seeds):
-    """Regroup the step history into one path per seed (backward lane reversed, then forward)."""
+def _by_seed(lanes, closed, seeds):
+    """One path per seed (backward lane reversed, then forward); a lane that closed its orbit ends its
+    partner at the same step (the forward lane keeps a loop it closes)."""
     m = len(seeds)
-    L = np.concatenate(hist_lane)
-    P = np.vstack(hist_pt)
-    order = np.argsort(L, kind="stable")  # stable: keeps the step order within a lane
-    L, P = L[order], P[order]
-    cuts = np.searchsorted(L, np.arange(2 * m + 1))
     paths, seed_idx = [], []
     for i in range(m):
-        f = P[cuts[i] : cuts[i + 1]]
-        bk = P[cuts[i + m] + 1 : cuts[i + m + 1]][::-1]
-        if len(f) > 1 and np.array_equal(f[-1], seeds[i]) and len(f) > 8:
+        f, b = lanes[i], lanes[i + m]
+        if closed[i]:
+            b = b[: len(f)]
+        elif closed[i + m]:
+            f = f[: len(b)]
+        bk = b[1:][::-1]
+        if len(f) > 8 and closed[i]:
             bk = bk[:0]  # closed orbit: the forward lane already has it all
         paths.append(np.vstack([bk, f]))
         seed_idx.append(len(bk))

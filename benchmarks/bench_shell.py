@@ -357,22 +357,24 @@ def arm_curls(p, centre_r: float = 1.5):
 CLAW_GRADIENT = -0.2  # recipes/lce_gripper.yaml: the ball-side (bottom) face 0.2 more actuated than the top
 
 
-# (stimulus s, gradient g) of the free-actuation rows; the quick run takes the first two. Partial
-# actuation with -0.2 leaves the arms on mixed sides; a stronger gradient (a lamp warming one face) takes
-# all four down again with a larger curl
-FREE = ((1.0, CLAW_GRADIENT), (0.5, CLAW_GRADIENT), (1.0, 0.0), (0.7, CLAW_GRADIENT))
-FREE += ((0.25, CLAW_GRADIENT), (0.7, -0.5), (0.6, -1.0))
-# (s, g, ball radius mm) of the holding rows, each pulled frictionless and with mu = 0.5
-HOLD = ((1.0, CLAW_GRADIENT, 7.5), (1.0, 0.0, 7.5), (1.0, CLAW_GRADIENT, 10.0), (0.7, CLAW_GRADIENT, 7.5))
-HOLD += ((0.35, CLAW_GRADIENT, 10.0), (0.7, -0.5, 7.5), (0.8, -0.5, 7.5), (0.6, -1.0, 6.0))
+# (stimulus s, gradient g) of the free-actuation rows; the quick run takes the first. Partial actuation
+# with -0.2 leaves the arms on mixed sides; a stronger gradient (a lamp warming one face) takes all four
+# down again with a larger curl
+FREE = ((1.0, CLAW_GRADIENT), (1.0, 0.0), (0.5, CLAW_GRADIENT), (0.7, -0.5))
+# (s, g, ball radius mm) of the holding rows, each pulled frictionless and with mu = 0.5 and 1; the first
+# is recipes/lce_gripper.yaml's
+HOLD = ((1.0, CLAW_GRADIENT, 5.0), (1.0, CLAW_GRADIENT, 7.5), (1.0, 0.0, 5.0), (0.7, -0.5, 7.5))
+HOLD_MESH = 0.8  # mm: the held weight is within 4 % of the 0.6 and 0.5 mm meshes' (--only holding_mesh)
+STIMULUS_STEPS = 6  # as the recipe: the arms settle on the ball on the way
 
 
 def holding(quick):
     print(
-        "\n## Holding test (gripper designed for full thermal actuation, t = 0.4, self-contact, 1.6 mm mesh,"
-        " centre held within 1.5 mm, max 400 Newton iterations per load step)"
+        "\n## Holding test (gripper designed for full thermal actuation, t = 0.4, self-contact,"
+        f" {HOLD_MESH:g} mm mesh, {STIMULUS_STEPS} stimulus steps, centre held within 1.5 mm, max 400 Newton"
+        " iterations per step)"
     )
-    h = 1.6
+    h = HOLD_MESH
     print(
         "free actuation (no ball) at stimulus s (simulate.stimulus: stretches 1 + s (lambda - 1)) and"
         " gradient g (simulate.actuation_gradient: top-face stimulus minus bottom's, over the mid's;"
@@ -380,7 +382,7 @@ def holding(quick):
     )
     head = f"{'s':>5s} {'g':>5s} {'bottom':>6s} {'converged':>9s} {'CPU s':>6s} "
     print(head + " ".join(f"{a:>14s}" for a in ARMS) + "  same side")
-    for s, g in FREE[:2] if quick else FREE:
+    for s, g in FREE[:1] if quick else FREE:
         p, _, cpu = cpu_timed(_free, g, h, s)
         rows = arm_curls(p)
         arms = " ".join(f"{R:6.2f} / {z:+5.1f}" for _, R, z in rows)
@@ -389,7 +391,8 @@ def holding(quick):
     print("(per arm: curl radius mm / mean height of the arm beyond 8 mm above the centre square mm)")
     print(
         "\nball under the centre square during actuation, then pulled away from the centre until it escapes"
-        " (frictionless: 8 steps over 2 R; with friction mu: 12 steps over 3 mm, where the grip peaks);"
+        " (frictionless: 8 steps over 2 R; with friction mu: steps of 0.125 mm until the force has fallen"
+        " below half its peak);"
         " curl: the arms' median curl radius on the ball; wrap: how far round the ball from its top the"
         " sheet reaches (within t of it); a frictionless grip needs wrap > 90 deg"
     )
@@ -399,7 +402,7 @@ def holding(quick):
     for s, g, R in HOLD[:1] if quick else HOLD:
         c0 = time.process_time()
         gripped = _gripped(g, R, h, s)
-        for mu in (0.0,) if quick else (0.0, 0.5):
+        for mu in (0.0,) if quick else (0.0, 0.5, 1.0):
             row, message = _holding_row(g, R, h, mu, s, gripped)
             print(" ".join(f"{x:>9s}" for x in row) + f" {time.process_time() - c0:7.1f}  {message}")
             c0 = time.process_time()
@@ -413,11 +416,49 @@ def holding(quick):
     )
 
 
+GRIPPER_RECIPE = Path(__file__).resolve().parents[1] / "recipes" / "lce_gripper.yaml"
+MESHES = (1.2, 1.0, 0.8, 0.6, 0.5)  # simulate.mesh_size of the convergence rows; the quick run takes 1.2, 1.0
+
+
+def holding_mesh(quick):
+    """The shipped gripper recipe's holding test (director + simulate, as `fabkit run` does it) at meshes
+    from coarse to fine: what it holds and whether that has converged."""
+    import json
+    import tempfile
+
+    from fabkit import api
+
+    print(f"\n## Holding test of recipes/{GRIPPER_RECIPE.name} against the mesh (simulate.mesh_size)")
+    head = ("mesh mm", "triangles", "newton", "energy", "ramp", "peak mm", "held g", "x own wt", "object")
+    head += ("wrap deg", "press N", "wall s")
+    print(" ".join(f"{x:>9s}" for x in head))
+    for h in MESHES[:2] if quick else MESHES:
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            mesh = [f"simulate.mesh_size={h}"]
+            api.run(GRIPPER_RECIPE, out=tmp, only=["director", "simulate"], overrides=mesh)
+            wall = time.perf_counter() - t0
+            sim = json.loads((Path(tmp) / "lce_gripper" / "summary.json").read_text())["simulate"]
+        hw, lc = sim.get("held_weight", {}), sim.get("load_curve", {})
+        row = (f"{h:g}", str(sim["triangles"]), str(sim["newton_iterations"]), f"{sim['energy']:.4f}")
+        if not hw:  # the actuated shape did not converge: no ramp
+            print(" ".join(f"{x:>9s}" for x in row) + f"  {lc.get('skipped', sim['message'])}")
+            continue
+        row += (str(lc["states"]), f"{lc['peak_displacement']:.3f}", f"{hw['held_grams']:.3f}")
+        row += (f"{hw['ratio']:.2f}", "held" if hw.get("object_held") else "dropped", f"{hw['wrap_deg']:.1f}")
+        row += (f"{hw['pressing_force']:.4f}",)
+        print(" ".join(f"{x:>9s}" for x in (*row, f"{wall:.1f}")), flush=True)
+    print(
+        "(ramp: load states until the force fell below simulate.ramp.stop_below of its peak; peak mm: where"
+        " the force peaked; held g: the peak force as a weight; object: the recipe's ball at its density)"
+    )
+
+
 def _free(g: float, h: float, s: float):
     from fabkit.shell.predict import Actions
 
     a = Actions(self_contact=True, pin=(0, 0, 1.5))
-    opts = dict(mesh_size=h, actions=a, max_newton=400, actuation_gradient=g)
+    opts = dict(mesh_size=h, actions=a, max_newton=400, actuation_gradient=g, load_steps=STIMULUS_STEPS)
     return predict(gripper(*THERMAL), *stretches(s), 0.4, 1.0, **opts)
 
 
@@ -433,7 +474,7 @@ def _gripped(g: float, R: float, h: float, s: float = 1.0):
     from fabkit.shell.predict import Actions
 
     a = Actions(self_contact=True, sphere=(0.0, 0.0, -(R + 0.25), R), pin=(0.0, 0.0, 1.5))
-    opts = dict(mesh_size=h, actions=a, max_newton=400, actuation_gradient=g)
+    opts = dict(mesh_size=h, actions=a, max_newton=400, actuation_gradient=g, load_steps=STIMULUS_STEPS)
     p = predict(gripper(*THERMAL), *stretches(s), 0.4, 1.0, **opts)
     ball = p.external.contact.obstacles[0]
     start = type(ball)(ball.centre.copy(), ball.radius)
@@ -442,15 +483,15 @@ def _gripped(g: float, R: float, h: float, s: float = 1.0):
 
 def _pulled(p, s: float, R: float, mu: float):
     """The ball of the gripped state p pulled away from the centre until it escapes (frictionless: 8
-    steps over 2 R; with friction mu: 12 steps over 3 mm, the grip peaks within a millimetre). p is
-    copied: one actuated state serves several ramps."""
+    steps over 2 R; with friction mu: as the recipe, 0.125 mm steps until the force has fallen below half
+    its peak, which comes within a millimetre). p is copied: one actuated state serves several ramps."""
     import copy
 
     from fabkit.shell.experiments import Ramp, run_ramp
 
     p = copy.deepcopy(p)
-    distance, steps = (3.0, 12) if mu else (2 * R, 8)
-    ramp = Ramp("sphere", distance, steps, hold=(0.0, 0.0, 1.5), max_newton=400, friction=mu)
+    distance, steps, stop = (3.0, 24, 0.5) if mu else (2 * R, 8, 0.0)
+    ramp = Ramp("sphere", distance, steps, hold=(0.0, 0.0, 1.5), max_newton=400, friction=mu, stop_below=stop)
     return run_ramp(p, *stretches(s), 1.0, ramp, p.external)
 
 
@@ -490,12 +531,13 @@ def main(argv=None):
             "tensile_classes",
             "resting",
             "holding",
+            "holding_mesh",
         ),
     )
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
     parts = (speed, contact, press, cones, strips, thickness, convergence, gradient, tensile_classes, resting)
-    parts += (holding,)
+    parts += (holding, holding_mesh)
     for part in parts:
         if a.only in (None, part.__name__):
             part(a.quick)

@@ -117,6 +117,27 @@ def test_sphere_pressed_on_a_cantilever_strip_meets_beam_theory():
     assert pressing_force(p.external.contact, c.X, ball) == pytest.approx(c.force[-1], rel=0.02)
 
 
+def test_ramp_ends_once_the_force_falls_below_a_fraction_of_its_peak():
+    """The sphere pressed up under the cantilever's free end, then lowered: the holding force falls from
+    its start (the peak) with the deflection, linearly, so with stop_below 0.5 the ramp ends at the first
+    state below half the start force, short of the whole distance."""
+    from fabkit.shell.predict import Actions
+
+    L, W, t, R = 20.0, 2.0, 0.2, 2.0
+    f = DirectorField(box(0.0, -W / 2, L, W / 2), lambda x, y: 0.0 * x)
+    a = Actions(sphere=(L - 1.0, 0.0, -(R + 0.5 * t + 0.01), R))
+    p = predict(f, 1.0, 1.0, t, 1.0, mesh_size=0.7, perturbation=1e-6, actions=a)
+    hold = (-20.0, 0.0, 21.0)
+    up = run_ramp(p, 1.0, 1.0, 1.0, Ramp("sphere", 0.5, steps=1, hold=hold, direction=(0, 0, 1)), p.external)
+    p.result.X = up.X
+    down = Ramp("sphere", -0.45, steps=6, hold=hold, direction=(0, 0, 1), stop_below=0.5)
+    c = run_ramp(p, 1.0, 1.0, 1.0, down, p.external)
+    assert c.success and "past the peak" in c.message
+    assert c.displacement[-1] == pytest.approx(-0.3)  # forces 1, 0.84, 0.67, 0.51, 0.34 of the start
+    assert c.force[-1] < 0.5 * c.force[0] <= c.force[-2]
+    assert np.all(np.diff(c.force) < 0)
+
+
 def test_simulate_stage_writes_the_load_curve(tmp_path):
     import json
 

@@ -50,6 +50,7 @@ class Ramp:
     max_newton: int = 200
     bisections: int = 2  # halvings of a step whose solve fails
     friction: float = 0.0  # Coulomb coefficient between the sheet and a moved sphere (0 = frictionless)
+    stop_below: float = 0.0  # end once the force has fallen below this fraction of an earlier peak (0: never)
 
 
 @dataclass(kw_only=True)
@@ -229,7 +230,8 @@ def run_ramp(
 ):
     """Ramp from the actuated prediction `pred` (mesh, result); extra: the prediction's External (contact,
     loads) or None; a moved sphere is extra's own obstacle and is left where the ramp ends. Stops early
-    when a moved sphere has escaped (no contact and no force after a peak). keep: also return every
+    when a moved sphere has escaped (no contact and no force after a peak) or, with `stop_below`, once the
+    force has fallen below that fraction of its peak. keep: also return every
     state's positions; progress(msg), when given, is told each state."""
     import time
 
@@ -242,7 +244,7 @@ def run_ramp(
     levels = np.linspace(0.0, ramp.distance, ramp.steps + 1)
     rows = [(0.0, _reaction(pred, setup, X), True, _contacts(setup, X))]
     states = [X.copy()] if keep else []
-    ok = True
+    ok, ended = True, "converged"
     for lo, hi in zip(levels[:-1], levels[1:]):
         Xn, ok = _advance(pred, lam, mu, setup, ramp, X, lo, hi, 0)
         if not ok:
@@ -258,6 +260,9 @@ def run_ramp(
             states.append(X.copy())
         if _escaped(setup, rows):
             break
+        if _past_peak(rows, ramp.stop_below):
+            ended = f"converged; ended past the peak (force below {ramp.stop_below:g} of it)"
+            break
     if setup.extra.contact is not None:
         setup.extra.contact.friction = None
     u, f, conv, nc = (np.array(c) for c in zip(*rows))
@@ -265,7 +270,7 @@ def run_ramp(
         f = np.where(conv, levels[: len(u)], np.nan)
     return LoadCurve(
         success=bool(ok),
-        message="converged" if ok else f"no equilibrium at ramp level {levels[len(u) - 1]:.4g}",
+        message=ended if ok else f"no equilibrium at ramp level {levels[len(u) - 1]:.4g}",
         iterations=len(u) - 1,
         seconds=time.perf_counter() - t0,
         move=ramp.move,
@@ -293,6 +298,15 @@ def _escaped(setup: _Setup, rows) -> bool:
         return False
     peak = max(abs(r[1]) for r in rows)
     return rows[-1][3] == 0 and peak > 0 and abs(rows[-1][1]) <= 1e-9 * max(peak, 1e-300)
+
+
+def _past_peak(rows, fraction: float) -> bool:
+    """The force has fallen below `fraction` of an earlier positive peak: under a dead load that large the
+    hold has already failed, so the rest of a displacement-controlled ramp only follows the release."""
+    forces = [r[1] for r in rows]
+    peak = int(np.argmax(forces))
+    after = peak < len(forces) - 1
+    return fraction > 0 and forces[peak] > 0 and after and forces[-1] < fraction * forces[peak]
 
 
 def wrap_angle(X, sphere, direction, reach: float) -> float:

@@ -89,6 +89,13 @@ class Ramp:
         doc="Coulomb friction coefficient between the sheet and the moved sphere (lagged, smoothed; "
         "0 = frictionless)",
     )
+    stop_below: float = setting(
+        0.0,
+        lo=0,
+        hi=0.99,
+        doc="end the ramp once its force has fallen below this fraction of an earlier peak (past the peak "
+        "the largest held weight is known; 0 = ramp the whole distance)",
+    )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -340,6 +347,7 @@ def _load_ramp(ctx: Run, st: Settings, pred, summary: dict, material) -> list[st
         tol=st.tol,
         max_newton=st.max_newton,
         friction=rp.friction,
+        stop_below=rp.stop_below,
     )
     start = _moved_sphere(pred) if rp.move == "sphere" else None
     pressing = ex.pressing_force(pred.external.contact, pred.result.X, _sphere(pred)) if start else None

@@ -436,7 +436,7 @@ def holding_mesh(quick):
         with tempfile.TemporaryDirectory() as tmp:
             t0 = time.perf_counter()
             mesh = [f"simulate.mesh_size={h}"]
-            api.run(GRIPPER_RECIPE, out=tmp, only=["director", "simulate"], overrides=mesh)
+            api.run(GRIPPER_RECIPE, out=tmp, only=["director", "simulate"], overrides=mesh, quiet=True)
             wall = time.perf_counter() - t0
             sim = json.loads((Path(tmp) / "lce_gripper" / "summary.json").read_text())["simulate"]
         hw, lc = sim.get("held_weight", {}), sim.get("load_curve", {})

@@ -50,14 +50,15 @@ def validate(recipe, overrides=(), only=None):
     return r
 
 
-def run(recipe, out=None, only=None, overrides=None) -> RunResult:
-    """Run one recipe (a path or a dict) into `out`/<name>/ (default ./outputs)."""
+def run(recipe, out=None, only=None, overrides=None, quiet=False) -> RunResult:
+    """Run one recipe (a path or a dict) into `out`/<name>/ (default ./outputs); `quiet`: no progress
+    on stderr."""
     from fabkit import runner
 
     r = validate(recipe, overrides or (), only)
     root = Path(out) if out is not None else Path.cwd() / "outputs"
     results: dict[str, Any] = {}
-    summary = runner.run_recipe(r, root / r.name, only, results=results)
+    summary = runner.run_recipe(r, root / r.name, only, quiet=quiet, results=results)
     folder = root / r.name
     files = [folder / f for stage in summary["stages"].values() for f in stage["files"]]
     extra = [folder / f for f in ("summary.json", "report.html") if (folder / f).exists()]

@@ -65,3 +65,10 @@ def test_run_a_dict(tmp_path):
     assert all(f.is_file() for f in res.files) and res.out / "report.html" in res.files
     with pytest.raises(KeyError, match="did not run"):
         res.result("toolpath")
+
+
+def test_run_quiet_prints_no_progress(tmp_path, capfd):
+    fabkit.run({"name": "api_loud", "stages": ["ridge"]}, out=tmp_path)
+    assert "api_loud" in capfd.readouterr().err
+    fabkit.run({"name": "api_quiet", "stages": ["ridge"]}, out=tmp_path, quiet=True)
+    assert capfd.readouterr().err == ""

@@ -50,11 +50,12 @@ def test_the_tabulated_director_is_the_field_director():
         tab = tracing.director_table(f, 0.05)
         q = np.column_stack([rng.uniform(0.1, 3.9, 500), rng.uniform(-1.9, 1.9, 500)])
         n = f.director(q[:, 0], q[:, 1])
-        t = np.array([tracing._director(tab.q, tab.x0, tab.y0, tab.h, x, y) for x, y in q])
-        cos = np.abs(np.sum(n * t, axis=1))  # headless: either sign
+        t = np.array([tracing._director(tab.n, tab.j0, tab.i0, tab.per_mm, *p, *r) for p, r in zip(q, n)])
+        # turned to the field's own sign (angle from the cross and dot products: t is unit to 5e-5)
+        err = np.degrees(np.arctan2(n[:, 0] * t[:, 1] - n[:, 1] * t[:, 0], np.sum(n * t, axis=1)))
         far = np.abs(q[:, 1]) > 0.1  # the arc profile's square-root edges lie on y = 0 and y = +-w
-        assert np.degrees(np.arccos(np.minimum(cos[far], 1.0))).max() < 0.05
-        assert np.degrees(np.arccos(np.minimum(cos, 1.0))).max() < 2.0
+        assert np.abs(err[far]).max() < 0.05 and np.abs(err).max() < 2.0
+        assert np.all(np.abs(np.hypot(t[:, 0], t[:, 1]) - 1) < 5e-5)
     poly = box(0, -2, 4, 2)
     shapely.prepare(poly)
     (p,), (i0,) = tracing.trace(f, poly, np.array([[2.0, -1.0]]), 0.05, 20.0)

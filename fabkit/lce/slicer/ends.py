@@ -94,12 +94,10 @@ def extensions(fld, poly, paths, step, reach):
 
 
 def _fixed_points(c, s, lo, n, moving, ds, r):
-    """Points (ds apart) of the part of the path c that stays, up to arc length lo, in the box of
-    `moving` widened by 3 r (every point that can lie within r of a cell within r of `moving`)."""
+    """Points (ds apart) of the part of the path c that stays, up to arc length lo, near `moving`."""
     m = min(int(np.searchsorted(s, lo, side="right")), n)
-    centre = 0.5 * (moving.min(axis=0) + moving.max(axis=0))
-    half = 0.5 * (moving.max(axis=0) - moving.min(axis=0)) + 3 * r
-    return _points_near(c[:m], points_at(c, s, [lo])[0], ds, centre, half)
+    half = np.ptp(moving, axis=0) / 2 + 3 * r
+    return _points_near(c[:m], points_at(c, s, [lo])[0], ds, moving.mean(axis=0), half)
 
 
 @njit(cache=True)

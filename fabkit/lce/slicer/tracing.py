@@ -1,13 +1,14 @@
 """Streamline integration: RK4 on the headless director, all seeds of a batch, both ways, in one
 compiled call (numba).
 
-The director is tabulated once per field as the nematic tensor (cos 2 psi, sin 2 psi) on nodes half
-an RK step apart and interpolated bilinearly (headless by construction: psi and psi + pi give the
-same tensor); the outline's inside test is an exact crossing count over the edges of the point's row
-band; the spacing control (`Steer`) and the halt rules (`Halt`) are the distance-raster rules of
-placement, evaluated in the same kernel. Each lane (two per seed) is integrated on its own: the
-lanes of a batch do not depend on each other, except that a lane closing an orbit ends its partner
-at the same step."""
+The director is tabulated once per field as its nematic tensor (cos 2 psi, sin 2 psi) on nodes half
+an RK step apart, on whole multiples of the node spacing (so a line along x = 0 or y = 0 is a row
+of nodes), and interpolated bilinearly, the step along the tensor's axis (headless by construction:
+psi and psi + pi give the same tensor; an imported pattern is itself a bilinear tensor); the outline's
+inside test is an exact crossing count over the edges of the point's row band; the spacing control
+(`Steer`) and the halt rules (`Halt`) are the distance-raster rules of placement, evaluated in the
+same kernel. Each lane (two per seed) is integrated on its own: the lanes of a batch do not depend
+on each other, except that a lane closing an orbit ends its partner at the same step."""
 
 from __future__ import annotations
 
@@ -33,18 +34,23 @@ def inside(poly, p):
 # what the kernel reads: director table, outline edges, spacing and halt rules
 # ---------------------------------------------------------------------------------------------
 class DirectorTable:
-    """cos 2 psi and sin 2 psi (`q`) of a field at the nodes (x0 + j h, y0 + i h) over its domain (padded)."""
+    """The nematic tensor (`n`: cos 2 psi, sin 2 psi) of a field at the nodes (j / per_mm, i / per_mm),
+    j0 <= j, i0 <= i, over its domain (padded). The nodes sit on whole multiples of 1 / per_mm mm
+    (per_mm an integer): a line along x = 0 or y = 0 (an interface there) is a row of nodes and a
+    lookup on it weights no other row, so a streamline along it stays on it as on the field itself."""
 
     def __init__(self, fld, h, pad):
         x0, y0, x1, y1 = fld.domain.bounds
         span = max(x1 - x0, y1 - y0) + 2 * pad
-        h = max(h, span / math.sqrt(MAX_NODES))  # a huge shape: coarser nodes, not a memory blow-up
-        self.x0, self.y0, self.h = x0 - pad, y0 - pad, h
-        nx = int(math.ceil((x1 - x0 + 2 * pad) / h)) + 2
-        ny = int(math.ceil((y1 - y0 + 2 * pad) / h)) + 2
-        X, Y = np.meshgrid(self.x0 + h * np.arange(nx), self.y0 + h * np.arange(ny))
+        per_mm = max(1, round(1.0 / h))
+        per_mm = min(per_mm, max(1, int(math.sqrt(MAX_NODES) / span)))  # a huge shape: coarser nodes
+        self.per_mm = float(per_mm)
+        self.j0, self.i0 = math.floor((x0 - pad) * per_mm), math.floor((y0 - pad) * per_mm)
+        j = np.arange(self.j0, math.ceil((x1 + pad) * per_mm) + 2)
+        i = np.arange(self.i0, math.ceil((y1 + pad) * per_mm) + 2)
+        X, Y = np.meshgrid(j / self.per_mm, i / self.per_mm)
         psi = np.asarray(fld.angle(X, Y), float)
-        self.q = np.stack([np.cos(2 * psi), np.sin(2 * psi)], axis=-1)  # (ny, nx, 2): one cache line
+        self.n = np.stack([np.cos(2 * psi), np.sin(2 * psi)], axis=-1)  # (ny, nx, 2): one cache line
 
 
 _TABLES: dict = {}  # the last few tables, by field angle: every slice of a field shares one
@@ -62,17 +68,16 @@ def director_table(fld, step) -> DirectorTable:
 
 
 class Outline:
-    """A polygon's edges (x1, y1, x2, y2) bucketed by horizontal bands of height h (CSR: the edges of
-    band k are edges[index[start[k]:start[k + 1]]])."""
+    """A polygon's edges bucketed by horizontal bands of height h: the rows start[k]:start[k + 1] of
+    `edges` are band k's edges that are not horizontal, as (y1, y2, x1, dx/dy)."""
 
     def __init__(self, poly, h):
         import shapely
 
         rings = [np.asarray(r.coords) for g in shapely.get_parts(poly) for r in [g.exterior, *g.interiors]]
-        self.edges = np.vstack([np.hstack([r[:-1], r[1:]]) for r in rings]) if rings else np.zeros((0, 4))
-        e = self.edges
-        self.y0 = float(poly.bounds[1]) - h
-        self.h = h
+        e = np.vstack([np.hstack([r[:-1], r[1:]]) for r in rings]) if rings else np.zeros((0, 4))
+        e = e[e[:, 1] != e[:, 3]]  # a horizontal edge crosses no horizontal ray
+        self.y0, self.inv_h = float(poly.bounds[1]) - h, 1.0 / h
         nb = int(math.ceil((poly.bounds[3] - self.y0) / h)) + 2
         lo = np.floor((np.minimum(e[:, 1], e[:, 3]) - self.y0) / h).astype(int)
         hi = np.floor((np.maximum(e[:, 1], e[:, 3]) - self.y0) / h).astype(int)
@@ -80,7 +85,8 @@ class Outline:
         band = np.repeat(lo, n) + np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)
         which = np.repeat(np.arange(len(e)), n)
         order = np.argsort(band, kind="stable")
-        self.index = which[order]
+        rows = np.column_stack([e[:, 1], e[:, 3], e[:, 0], (e[:, 2] - e[:, 0]) / (e[:, 3] - e[:, 1])])
+        self.edges = np.ascontiguousarray(rows[which[order]])
         self.start = np.searchsorted(band[order], np.arange(nb + 1))
 
 
@@ -135,52 +141,41 @@ def _raster_args(r):
 # the kernel
 # ---------------------------------------------------------------------------------------------
 @njit(cache=True)
-def _director(Q, x0, y0, h, x, y):
-    """Unit director (x, y components, sign arbitrary) at (x, y) from the tensor table."""
-    if not (math.isfinite(x) and math.isfinite(y)):
-        return math.nan, math.nan
-    ny, nx = Q.shape[0], Q.shape[1]
-    fx = min(max((x - x0) / h, 0.0), nx - 1.0)
-    fy = min(max((y - y0) / h, 0.0), ny - 1.0)
+def _director(N, j0, i0, per_mm, x, y, rx, ry):
+    """Director at (x, y) with the sign that continues (rx, ry): the table's nematic tensor mixed
+    bilinearly, then its axis."""
+    ny, nx = N.shape[0], N.shape[1]
+    fx = min(max(x * per_mm - j0, 0.0), nx - 1.0)  # whole at a node
+    fy = min(max(y * per_mm - i0, 0.0), ny - 1.0)
     j = min(int(fx), nx - 2)
     i = min(int(fy), ny - 2)
     a, b = fx - j, fy - i
-    w00, w10, w01, w11 = (1 - a) * (1 - b), a * (1 - b), (1 - a) * b, a * b
-    c = w00 * Q[i, j, 0] + w10 * Q[i, j + 1, 0] + w01 * Q[i + 1, j, 0] + w11 * Q[i + 1, j + 1, 0]
-    s = w00 * Q[i, j, 1] + w10 * Q[i, j + 1, 1] + w01 * Q[i + 1, j, 1] + w11 * Q[i + 1, j + 1, 1]
+    w00, w01, w10, w11 = (1 - a) * (1 - b), a * (1 - b), (1 - a) * b, a * b
+    c = w00 * N[i, j, 0] + w01 * N[i, j + 1, 0] + w10 * N[i + 1, j, 0] + w11 * N[i + 1, j + 1, 0]
+    s = w00 * N[i, j, 1] + w01 * N[i, j + 1, 1] + w10 * N[i + 1, j, 1] + w11 * N[i + 1, j + 1, 1]
     r = math.sqrt(c * c + s * s)
-    if r != r:
-        return math.nan, math.nan
-    if r == 0.0:  # an isotropic mix (psi = 1/2 atan2(0, 0) = 0)
-        return 1.0, 0.0
-    # psi = 1/2 atan2(s, c) in (-pi/2, pi/2]: cos psi >= 0, sin psi with the sign of s
-    cc = c / r
-    cx, sy = math.sqrt(max(0.5 * (1.0 + cc), 0.0)), math.sqrt(max(0.5 * (1.0 - cc), 0.0))
-    return cx, (-sy if s < 0 else sy)
+    # the axis at half the tensor's angle: (r + c, s), or (s, r - c) where c < 0 (no cancellation)
+    vx, vy = (r + c, s) if c >= 0 else (s, r - c)
+    m = math.sqrt(vx * vx + vy * vy)
+    if m == 0.0:  # an isotropic mix: keep going
+        return rx, ry
+    if vx * rx + vy * ry < 0:
+        m = -m
+    return vx / m, vy / m
 
 
 @njit(cache=True)
-def _aligned(Q, x0, y0, h, x, y, rx, ry):
-    """Director at (x, y) with the sign that continues (rx, ry) (headless field -> oriented step)."""
-    c, s = _director(Q, x0, y0, h, x, y)
-    if c * rx + s * ry < 0:
-        return -c, -s
-    return c, s
-
-
-@njit(cache=True)
-def _inside(edges, index, start, ey0, eh, x, y):
+def _inside(edges, start, ey0, inv_h, x, y):
     """Crossing count of a ray to +x over the edges of the point's band (even: outside)."""
     if not (math.isfinite(x) and math.isfinite(y)):
         return False
-    k = int(math.floor((y - ey0) / eh))
+    k = int(math.floor((y - ey0) * inv_h))
     if k < 0 or k >= len(start) - 1:
         return False
     odd = False
     for n in range(start[k], start[k + 1]):
-        e = index[n]
-        x1, y1, x2, y2 = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
-        if (y1 > y) != (y2 > y) and x < x1 + (y - y1) * (x2 - x1) / (y2 - y1):
+        y1 = edges[n, 0]
+        if (y1 > y) != (edges[n, 1] > y) and x < edges[n, 2] + (y - y1) * edges[n, 3]:
             odd = not odd
     return odd
 
@@ -238,7 +233,7 @@ def _steered(SD, x0, y0, h, target, gain, max_turn, near, x, y, dx, dy):
 
 
 @njit(cache=True)
-def _onto_outline(edges, index, start, ey0, eh, x, y, cx, cy, h):
+def _onto_outline(edges, start, ey0, einv, x, y, cx, cy, h):
     """Last point inside the outline along the Euler direction (cx, cy) from (x, y), within one step
     (bisection: h / 4096)."""
     ex = cx if math.isfinite(cx) else 0.0
@@ -246,7 +241,7 @@ def _onto_outline(edges, index, start, ey0, eh, x, y, cx, cy, h):
     lo, hi = 0.0, h
     for _ in range(12):
         mid = 0.5 * (lo + hi)
-        if _inside(edges, index, start, ey0, eh, x + mid * ex, y + mid * ey):
+        if _inside(edges, start, ey0, einv, x + mid * ex, y + mid * ey):
             lo = mid
         else:
             hi = mid
@@ -255,7 +250,7 @@ def _onto_outline(edges, index, start, ey0, eh, x, y, cx, cy, h):
 
 @njit(cache=True)
 def _lane(
-    out, x, y, tx, ty, h, nmax, Q, qx0, qy0, qh, edges, index, start, ey0, eh,
+    out, x, y, tx, ty, h, nmax, N, nj0, ni0, per_mm, edges, start, ey0, einv,
     steer, SD, sx0, sy0, sh, target, gain, max_turn, near,
     halt, HD, hx0, hy0, hh, limit, gap, test, d,
 ):
@@ -266,18 +261,18 @@ def _lane(
     travelled = 0.0
     n = 1
     for _ in range(nmax):
-        c1, s1 = _aligned(Q, qx0, qy0, qh, x, y, tx, ty)
-        c2, s2 = _aligned(Q, qx0, qy0, qh, x + half * c1, y + half * s1, c1, s1)
-        c3, s3 = _aligned(Q, qx0, qy0, qh, x + half * c2, y + half * s2, c2, s2)
-        c4, s4 = _aligned(Q, qx0, qy0, qh, x + h * c3, y + h * s3, c3, s3)
+        c1, s1 = _director(N, nj0, ni0, per_mm, x, y, tx, ty)
+        c2, s2 = _director(N, nj0, ni0, per_mm, x + half * c1, y + half * s1, c1, s1)
+        c3, s3 = _director(N, nj0, ni0, per_mm, x + half * c2, y + half * s2, c2, s2)
+        c4, s4 = _director(N, nj0, ni0, per_mm, x + h * c3, y + h * s3, c3, s3)
         dx = w * (c1 + 2 * c2 + 2 * c3 + c4)
         dy = w * (s1 + 2 * s2 + 2 * s3 + s4)
         if steer:
             dx, dy = _steered(SD, sx0, sy0, sh, target, gain, max_turn, near, x, y, dx, dy)
         xn, yn = x + dx, y + dy
-        out_ = not _inside(edges, index, start, ey0, eh, xn, yn)
+        out_ = not _inside(edges, start, ey0, einv, xn, yn)
         if out_:  # leaving (or undefined): end on the outline along the Euler direction
-            xn, yn = _onto_outline(edges, index, start, ey0, eh, x, y, c1, s1, h)
+            xn, yn = _onto_outline(edges, start, ey0, einv, x, y, c1, s1, h)
         mx, my = xn - x, yn - y
         moved = math.sqrt(mx * mx + my * my)
         travelled += moved
@@ -299,7 +294,7 @@ def _lane(
 
 @njit(cache=True)
 def _lanes(
-    buf, ends, closed, k0, P, T, running, h, nmax, Q, qx0, qy0, qh, edges, index, start, ey0, eh,
+    buf, ends, closed, k0, P, T, running, h, nmax, N, nj0, ni0, per_mm, edges, start, ey0, einv,
     steer, SD, sx0, sy0, sh, target, gain, max_turn, near,
     halt, HD, hx0, hy0, hh, limit, gap, test, d,
 ):
@@ -313,8 +308,8 @@ def _lanes(
         n = 1
         if running[k]:
             n, closed[k] = _lane(
-                buf[pos:], P[k, 0], P[k, 1], T[k, 0], T[k, 1], h, nmax, Q, qx0, qy0, qh,
-                edges, index, start, ey0, eh,
+                buf[pos:], P[k, 0], P[k, 1], T[k, 0], T[k, 1], h, nmax, N, nj0, ni0, per_mm,
+                edges, start, ey0, einv,
                 steer, SD, sx0, sy0, sh, target, gain, max_turn, near,
                 halt, HD, hx0, hy0, hh, limit, gap, test, d,
             )
@@ -356,7 +351,7 @@ def trace(field, poly, seeds, step, max_length, steer=None, halt=None, untraced=
         buf = np.empty((64 * (2 * m - k) + nmax + 1, 2))
         k1 = _lanes(
             buf, ends, closed, k, both, t0, running, step, nmax,
-            tab.q, tab.x0, tab.y0, tab.h, ol.edges, ol.index, ol.start, ol.y0, ol.h,
+            tab.n, tab.j0, tab.i0, tab.per_mm, ol.edges, ol.start, ol.y0, ol.inv_h,
             steer is not None, SD, sx0, sy0, sh, st.target, st.gain, st.max_turn, near,
             halt is not None, HD, hx0, hy0, hh, ht.limit, ht.gap, ht.test, ht.d,
         )

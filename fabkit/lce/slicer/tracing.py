@@ -1,13 +1,13 @@
 """Streamline integration: RK4 on the headless director, all seeds of a batch, both ways, in one
 compiled call (numba).
 
-The director is tabulated once per field as its nematic tensor (cos 2 psi, sin 2 psi) on nodes half
-an RK step apart, on whole multiples of the node spacing (so a line along x = 0 or y = 0 is a row
-of nodes), and interpolated bilinearly, the step along the tensor's axis (headless by construction:
-psi and psi + pi give the same tensor; an imported pattern is itself a bilinear tensor); the outline's
-inside test is an exact crossing count over the edges of the point's row band; the spacing control
-(`Steer`) and the halt rules (`Halt`) are the distance-raster rules of placement, evaluated in the
-same kernel. Each lane (two per seed) is integrated on its own: the lanes of a batch do not depend
+The director is tabulated once per field (unit vectors, either sign) on nodes half an RK step apart,
+on whole multiples of the node spacing (so a line along x = 0 or y = 0 is a row of nodes), and
+interpolated as its nematic tensor, bilinearly (headless by construction: psi and psi + pi give the
+same tensor; an imported pattern is itself a bilinear tensor), the step along the tensor's axis; the
+outline's inside test is an exact crossing count over the edges of the point's row band; the spacing
+control (`Steer`) and the halt rules (`Halt`) are the distance-raster rules of placement, evaluated
+in the same kernel. Each lane (two per seed) is integrated on its own: the lanes of a batch do not depend
 on each other, except that a lane closing an orbit ends its partner at the same step."""
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ def inside(poly, p):
 # what the kernel reads: director table, outline edges, spacing and halt rules
 # ---------------------------------------------------------------------------------------------
 class DirectorTable:
-    """The nematic tensor (`n`: cos 2 psi, sin 2 psi) of a field at the nodes (j / per_mm, i / per_mm),
+    """The director (`n`: cos psi, sin psi, either sign) of a field at the nodes (j / per_mm, i / per_mm),
     j0 <= j, i0 <= i, over its domain (padded). The nodes sit on whole multiples of 1 / per_mm mm
     (per_mm an integer): a line along x = 0 or y = 0 (an interface there) is a row of nodes and a
     lookup on it weights no other row, so a streamline along it stays on it as on the field itself."""
@@ -50,7 +50,7 @@ class DirectorTable:
         i = np.arange(self.i0, math.ceil((y1 + pad) * per_mm) + 2)
         X, Y = np.meshgrid(j / self.per_mm, i / self.per_mm)
         psi = np.asarray(fld.angle(X, Y), float)
-        self.n = np.stack([np.cos(2 * psi), np.sin(2 * psi)], axis=-1)  # (ny, nx, 2): one cache line
+        self.n = np.stack([np.cos(psi), np.sin(psi)], axis=-1)  # (ny, nx, 2): a node in one cache line
 
 
 _TABLES: dict = {}  # the last few tables, by field angle: every slice of a field shares one
@@ -141,9 +141,16 @@ def _raster_args(r):
 # the kernel
 # ---------------------------------------------------------------------------------------------
 @njit(cache=True)
+def _turned(cx, cy, rx, ry, w):
+    """The weight w of a corner director (cx, cy), negated when it points against (rx, ry)."""
+    return -w if cx * rx + cy * ry < 0 else w
+
+
+@njit(cache=True)
 def _director(N, j0, i0, per_mm, x, y, rx, ry):
-    """Director at (x, y) with the sign that continues (rx, ry): the table's nematic tensor mixed
-    bilinearly, then its axis."""
+    """Director at (x, y) with the sign that continues (rx, ry): the bilinear mix of the cell's nematic
+    tensor, taken as the mix of its corner directors turned to (rx, ry) where those agree within ~1 deg
+    (the two mixes then differ by < 1e-6 rad; one square root instead of two)."""
     ny, nx = N.shape[0], N.shape[1]
     fx = min(max(x * per_mm - j0, 0.0), nx - 1.0)  # whole at a node
     fy = min(max(y * per_mm - i0, 0.0), ny - 1.0)
@@ -151,8 +158,20 @@ def _director(N, j0, i0, per_mm, x, y, rx, ry):
     i = min(int(fy), ny - 2)
     a, b = fx - j, fy - i
     w00, w01, w10, w11 = (1 - a) * (1 - b), a * (1 - b), (1 - a) * b, a * b
-    c = w00 * N[i, j, 0] + w01 * N[i, j + 1, 0] + w10 * N[i + 1, j, 0] + w11 * N[i + 1, j + 1, 0]
-    s = w00 * N[i, j, 1] + w01 * N[i, j + 1, 1] + w10 * N[i + 1, j, 1] + w11 * N[i + 1, j + 1, 1]
+    x00, y00, x01, y01 = N[i, j, 0], N[i, j, 1], N[i, j + 1, 0], N[i, j + 1, 1]
+    x10, y10, x11, y11 = N[i + 1, j, 0], N[i + 1, j, 1], N[i + 1, j + 1, 0], N[i + 1, j + 1, 1]
+    t00, t01 = _turned(x00, y00, rx, ry, w00), _turned(x01, y01, rx, ry, w01)
+    t10, t11 = _turned(x10, y10, rx, ry, w10), _turned(x11, y11, rx, ry, w11)
+    vx = t00 * x00 + t01 * x01 + t10 * x10 + t11 * x11
+    vy = t00 * y00 + t01 * y01 + t10 * y10 + t11 * y11
+    m2 = vx * vx + vy * vy
+    if m2 >= 0.9999:
+        m = math.sqrt(m2)
+        return vx / m, vy / m
+    # corners further apart (an interface, a defect) or NaN: the tensor mix and its axis
+    c = w00 * (x00 * x00 - y00 * y00) + w01 * (x01 * x01 - y01 * y01)
+    c += w10 * (x10 * x10 - y10 * y10) + w11 * (x11 * x11 - y11 * y11)
+    s = 2 * (w00 * x00 * y00 + w01 * x01 * y01 + w10 * x10 * y10 + w11 * x11 * y11)
     r = math.sqrt(c * c + s * s)
     # the axis at half the tensor's angle: (r + c, s), or (s, r - c) where c < 0 (no cancellation)
     vx, vy = (r + c, s) if c >= 0 else (s, r - c)

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from shell_patterns import gripper, intersecting_pairs, strip
 
-from fabkit.shell.contact import closest_weights, distance_derivatives
+from fabkit.shell.contact import Contact, closest_weights, distance_derivatives
+from fabkit.shell.mesh import triangulate
 from fabkit.shell.predict import Actions, predict
 
 
@@ -56,6 +57,43 @@ def test_closest_points_of_degenerate_and_distant_triangles_are_on_their_edges()
         edges = [T[k, i] + s * (T[k, j] - T[k, i]) for i, j in ((0, 1), (1, 2), (2, 0))]
         brute = min(np.linalg.norm(e - P[k], axis=1).min() for e in edges)
         assert d[k] == pytest.approx(brute, rel=1e-6, abs=1e-3)
+
+
+def _all_pairs_within(c, X):
+    """Every vertex-triangle pair closer than c.dc in space and farther than c.exclusion on the flat
+    sheet, by closest points of all pairs (no culling)."""
+    v, t = (a.ravel() for a in np.meshgrid(np.arange(c.n), np.arange(len(c.tri)), indexing="ij"))
+    tr = c.tri[t]
+    w, _ = closest_weights(X[v], X[tr[:, 0]], X[tr[:, 1]], X[tr[:, 2]])
+    near = np.linalg.norm(X[v] - np.einsum("ni,nij->nj", w, X[tr]), axis=1) < c.dc
+    far = c.reference_distance(v, t) > c.exclusion
+    return set(zip(v[near & far].tolist(), t[near & far].tolist()))
+
+
+@pytest.mark.parametrize("case", ["folded", "crumpled", "spread"])
+def test_contact_pairs_are_the_brute_force_pairs(case):
+    """The culled search finds exactly the pairs a check of all pairs finds: a strip folded onto itself,
+    a randomly crumpled one (pairs at every distance and angle), and one with a vertex thrown far away."""
+    f = strip("S+", 0.5, 1.33, w=2.0, length=6.0)
+    m = triangulate(f.domain, 0.4)
+    P = m.points
+    rng = np.random.default_rng(3)
+    if case == "folded":  # the right half laid back over the left, 0.15 above it
+        X = np.column_stack([P, np.zeros(len(P))])
+        right = X[:, 0] > 3.0
+        X[right, 0], X[right, 2] = 6.0 - X[right, 0], 0.15
+    else:
+        X = np.column_stack([P * 0.3, np.zeros(len(P))]) + rng.normal(scale=0.4, size=(len(P), 3))
+        if case == "spread":
+            X[0] = [1e6, -1e6, 1e5]
+    c = Contact(P, m.triangles, 0.3, 1.0, exclusion=0.6)
+    v, t = c._candidates(X)
+    expected = _all_pairs_within(c, X)
+    assert len(expected) > 20
+    assert set(zip(v.tolist(), t.tolist())) == expected
+    assert np.all(np.diff(v * len(c.tri) + t) > 0)  # sorted, no repeats
+    X[5, 1] = np.nan
+    assert len(c._candidates(X)[0]) == 0
 
 
 def test_intersection_check_sees_crossing_triangles():

@@ -7,8 +7,10 @@ sheet thickness: two mid-surfaces touch when their faces do),
     E = sum over (vertex p, triangle T) with d < d_c of  A_p (k / 2) (d_c - d)^2,
 
 A_p the vertex's reference area (a pressure stiffness k, so the energy does not depend on the mesh).
-Candidates come from a k-d tree on the triangle centroids (scipy cKDTree): cost near-linear in the mesh.
-Pairs closer than `exclusion` on the reference (flat) sheet are neighbours, never contacts.
+The pairs within d_c come from a compiled pass over a uniform grid of the vertices (numba): each
+triangle tests the vertices in the cells its box widened by d_c covers, skips its neighbours and
+computes the exact distance, so the cost stays near-linear in the mesh and only touching pairs leave
+the kernel. Pairs closer than `exclusion` on the reference (flat) sheet are neighbours, never contacts.
 
 The derivatives are exact: d^2 = min over the closest point's free parameters theta (two in the face,
 one on an edge, none at a vertex) of |p - sum_i w_i(theta) x_i|^2, so by the envelope theorem its
@@ -29,6 +31,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from fabkit.parameters import ParameterError
 
@@ -109,6 +112,141 @@ def distance_derivatives(p, x0, x1, x2, hessian: bool = True):
     fyt = fyt * free[:, :, None]
     H = fyy - np.einsum("nay,nab,nbz->nyz", fyt, np.linalg.inv(G), fyt)
     return f, fy, H
+
+
+@njit(cache=True)
+def _segment_distance2(p0, p1, p2, x0, x1, x2, y0, y1, y2):
+    """Squared distance from p to the segment x y (a collapsed one is its end point x)."""
+    d0, d1, d2, r0, r1, r2 = y0 - x0, y1 - x1, y2 - x2, p0 - x0, p1 - x1, p2 - x2
+    ll = d0 * d0 + d1 * d1 + d2 * d2
+    s = min(max((r0 * d0 + r1 * d1 + r2 * d2) / ll, 0.0), 1.0) if ll > 0 else 0.0
+    q0, q1, q2 = r0 - s * d0, r1 - s * d1, r2 - s * d2
+    return q0 * q0 + q1 * q1 + q2 * q2
+
+
+@njit(cache=True)
+def _distance2(X, v, a, b, c):
+    """Squared distance from vertex v to triangle (a, b, c) of X by the same cases as `closest_weights`
+    (scalar arithmetic: no temporary arrays in the innermost loop)."""
+    p0, p1, p2 = X[v, 0], X[v, 1], X[v, 2]
+    a0, a1, a2 = X[a, 0], X[a, 1], X[a, 2]
+    b0, b1, b2 = X[b, 0], X[b, 1], X[b, 2]
+    c0, c1, c2 = X[c, 0], X[c, 1], X[c, 2]
+    e0, e1, e2, f0, f1, f2 = b0 - a0, b1 - a1, b2 - a2, c0 - a0, c1 - a1, c2 - a2
+    r0, r1, r2 = p0 - a0, p1 - a1, p2 - a2
+    g11, g12, g22 = e0 * e0 + e1 * e1 + e2 * e2, e0 * f0 + e1 * f1 + e2 * f2, f0 * f0 + f1 * f1 + f2 * f2
+    s1, s2 = r0 * e0 + r1 * e1 + r2 * e2, r0 * f0 + r1 * f1 + r2 * f2
+    det = g11 * g22 - g12 * g12
+    if det > DEGENERATE * g11 * g22:
+        u, w = (g22 * s1 - g12 * s2) / det, (g11 * s2 - g12 * s1) / det
+        if u > 0 and w > 0 and u + w < 1:
+            q0, q1, q2 = r0 - u * e0 - w * f0, r1 - u * e1 - w * f1, r2 - u * e2 - w * f2
+            return q0 * q0 + q1 * q1 + q2 * q2
+    return min(
+        _segment_distance2(p0, p1, p2, a0, a1, a2, b0, b1, b2),
+        _segment_distance2(p0, p1, p2, b0, b1, b2, c0, c1, c2),
+        _segment_distance2(p0, p1, p2, c0, c1, c2, a0, a1, a2),
+    )
+
+
+@njit(cache=True)
+def _bisect(a, lo, hi, x):
+    """The first index in the sorted a[lo:hi] whose value is not below x (hi if none)."""
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if a[mid] < x:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@njit(cache=True)
+def _widened_boxes(X, tri, reach):
+    """Each triangle's bounding box widened by reach, (T, 3) low and high corners, and its largest side."""
+    T = len(tri)
+    bl, bh, size = np.empty((T, 3)), np.empty((T, 3)), np.zeros(T)
+    for t in range(T):
+        for k in range(3):
+            a, b, c = X[tri[t, 0], k], X[tri[t, 1], k], X[tri[t, 2], k]
+            bl[t, k], bh[t, k] = min(a, b, c) - reach, max(a, b, c) + reach
+            size[t] = max(size[t], bh[t, k] - bl[t, k])
+    return bl, bh, size
+
+
+@njit(cache=True)
+def _cell_keys(X, lo, cell, dims):
+    key = np.empty(len(X), np.int64)
+    for v in range(len(X)):
+        i, j, m = int((X[v, 0] - lo[0]) / cell), int((X[v, 1] - lo[1]) / cell), int((X[v, 2] - lo[2]) / cell)
+        key[v] = (i * dims[1] + j) * dims[2] + m
+    return key
+
+
+@njit(cache=True)
+def _cell_range(a, b, lo, cell, dim):
+    return max(int((a - lo) / cell), 0), min(int((b - lo) / cell), dim - 1)
+
+
+@njit(cache=True)
+def _listed(ref, ref_centre, sure, excl_start, excl_tri, v, t):
+    """Whether triangle t is listed for vertex v (excl_tri[excl_start[v]:excl_start[v + 1]], sorted). A
+    vertex within `sure` of the triangle's centroid on the reference sheet is listed: tested first, as the
+    list is read from memory at random."""
+    dx, dy = ref[v, 0] - ref_centre[t, 0], ref[v, 1] - ref_centre[t, 1]
+    if dx * dx + dy * dy <= sure * sure:
+        return True
+    x = _bisect(excl_tri, excl_start[v], excl_start[v + 1], t)
+    return x < excl_start[v + 1] and excl_tri[x] == t
+
+
+@njit(cache=True)
+def _near_pairs(X, tri, reach, ref, ref_centre, sure, excl_start, excl_tri):
+    """(vertices, triangles) with the vertex within `reach` of the triangle and not listed for it (see
+    `_listed`; a triangle's corners must be), in triangle order. X must be finite."""
+    bl, bh, size = _widened_boxes(X, tri, reach)
+    lo, hi = np.empty(3), np.empty(3)
+    for k in range(3):
+        lo[k], hi[k] = X[:, k].min(), X[:, k].max()
+    # a typical widened box spans two to three cells per axis; at most 2^20 cells per axis
+    cell = max(0.5 * np.median(size), (hi - lo).max() / 2**20)
+    dims = ((hi - lo) / cell).astype(np.int64) + 1
+    key = _cell_keys(X, lo, cell, dims)
+    order = np.argsort(key)
+    keys, Xs = key[order], X[order]  # the vertices in cell order: the scan reads memory in sequence
+    vs, ts = np.empty(1024, np.int64), np.empty(1024, np.int64)
+    n, reach2 = 0, reach * reach
+    for t in range(len(tri)):
+        i0, i1 = _cell_range(bl[t, 0], bh[t, 0], lo[0], cell, dims[0])
+        j0, j1 = _cell_range(bl[t, 1], bh[t, 1], lo[1], cell, dims[1])
+        m0, m1 = _cell_range(bl[t, 2], bh[t, 2], lo[2], cell, dims[2])
+        # a triangle spanning more columns of cells than there are vertices (one stretched far at a
+        # trial point) tests every vertex instead
+        whole = (i1 - i0 + 1) * (j1 - j0 + 1) > len(keys)
+        for i in range(i0, i0 + 1 if whole else i1 + 1):
+            for j in range(j0, j0 + 1 if whole else j1 + 1):
+                first = (i * dims[1] + j) * dims[2]
+                q = 0 if whole else _bisect(keys, 0, len(keys), first + m0)
+                end = len(keys) if whole else _bisect(keys, q, len(keys), first + m1 + 1)
+                while q < end:
+                    inside = (
+                        (Xs[q, 0] >= bl[t, 0])
+                        & (Xs[q, 0] <= bh[t, 0])
+                        & (Xs[q, 1] >= bl[t, 1])
+                        & (Xs[q, 1] <= bh[t, 1])
+                        & (Xs[q, 2] >= bl[t, 2])
+                        & (Xs[q, 2] <= bh[t, 2])
+                    )
+                    v = order[q]
+                    q += 1
+                    if not inside or _listed(ref, ref_centre, sure, excl_start, excl_tri, v, t):
+                        continue
+                    if _distance2(X, v, tri[t, 0], tri[t, 1], tri[t, 2]) < reach2:
+                        if n == len(vs):
+                            vs, ts = np.concatenate((vs, vs)), np.concatenate((ts, ts))
+                        vs[n], ts[n] = v, t
+                        n += 1
+    return vs[:n], ts[:n]
 
 
 # ----------------------------------------------------------------------------- penalty of a distance
@@ -197,6 +335,7 @@ class Contact:
         pts = np.asarray(points, float)
         self.node_area = node_areas(pts, self.tri)
         self.ref = pts
+        self.ref_centre = pts[self.tri].mean(axis=1)
         self.dc, self.k, self.exclusion = float(dc), float(k), float(exclusion)
         self.self_contact = self_contact
         self.obstacles = list(obstacles)
@@ -205,10 +344,8 @@ class Contact:
         self.friction = None  # Friction with a sphere (set by a load ramp), or None
 
     def _pairs(self, X):
-        """(vertex, triangle) candidates: centroid within dc + the triangle's circumradius, not a
-        neighbour on the reference sheet (see `_neighbours`). The Newton solver asks at the same
-        positions twice in a row (energy then gradient at a trial point, gradient then Hessian at an
-        iterate): the last two answers are kept."""
+        """`_candidates(X)`. The Newton solver asks at the same positions twice in a row (energy then
+        gradient at a trial point, gradient then Hessian at an iterate): the last two answers are kept."""
         for Xk, v, t in self._recent:
             if np.array_equal(X, Xk):
                 return v, t
@@ -217,35 +354,24 @@ class Contact:
         return v, t
 
     def _candidates(self, X):
-        from scipy.spatial import cKDTree
-
-        P = X[self.tri]
-        cen = P.mean(axis=1)
-        rad = np.max(np.linalg.norm(P - cen[:, None], axis=2), axis=1)
-        nodes = cKDTree(X)
-        # the few large (or, at a trial point, distorted) triangles searched apart: their radius
-        # would otherwise widen the search around every centroid
-        large = rad > 1.5 * np.median(rad)
-        found = []
-        for group in (np.flatnonzero(~large), np.flatnonzero(large)):
-            if len(group):
-                near = nodes.sparse_distance_matrix(
-                    cKDTree(cen[group]), self.dc + float(rad[group].max()), output_type="ndarray"
-                )
-                v, t = near["i"].astype(np.int64), group[near["j"]]
-                keep = near["v"] < self.dc + rad[t]
-                found.append((v[keep], t[keep]))
-        v, t = np.concatenate([f[0] for f in found]), np.concatenate([f[1] for f in found])
-        key = v * len(self.tri) + t
+        """(vertex, triangle) pairs closer than dc in space (with a relative margin of 1e-9, so the
+        closest-point test of `_self_terms` decides) and not neighbours on the reference sheet (see
+        `_neighbours`), sorted by vertex then triangle."""
         if self._excluded is None:
             self._excluded = self._neighbours()
-        pos = np.minimum(np.searchsorted(self._excluded, key), len(self._excluded) - 1)
-        far = self._excluded[pos] != key if len(self._excluded) else np.ones(len(key), bool)
-        return v[far], t[far]
+        if not np.all(np.isfinite(X)):  # a diverged trial point: its energy is not finite either
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        T = len(self.tri)
+        v, t = _near_pairs(
+            np.ascontiguousarray(X, float), self.tri, self.dc * (1 + 1e-9), self.ref, self.ref_centre,
+            self.exclusion * (1 - 1e-9), *self._excluded,
+        )  # fmt: skip
+        key = np.sort(v * T + t)
+        return key // T, key % T
 
-    def _neighbours(self) -> np.ndarray:
-        """Sorted keys v * T + t of the vertex-triangle pairs within `exclusion` on the reference sheet
-        (incident triangles included): computed once."""
+    def _neighbours(self):
+        """The vertex-triangle pairs within `exclusion` on the reference sheet (incident triangles
+        included), computed once: per vertex v, its triangles tri_ids[start[v]:start[v + 1]], sorted."""
         from scipy.spatial import cKDTree
 
         R = self.ref[self.tri]
@@ -256,7 +382,9 @@ class Contact:
         )
         v, t = near["i"].astype(np.int64), near["j"].astype(np.int64)
         close = self.reference_distance(v, t) <= self.exclusion
-        return np.unique(v[close] * len(self.tri) + t[close])
+        key = np.unique(v[close] * len(self.tri) + t[close])
+        start = np.searchsorted(key // len(self.tri), np.arange(self.n + 1))
+        return start, key % len(self.tri)
 
     def reference_distance(self, v, t) -> np.ndarray:
         """Distance on the flat reference sheet from vertices v to triangles t."""

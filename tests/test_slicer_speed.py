@@ -1,7 +1,7 @@
 """The slicer's shortcuts change no path: fill lanes halted where their cut ends, the tabulated
 director against the field's own, a staggered layer whose first lines repeat the first
-layer's not sliced again, the band count raster against a brute-force count and the ends pass's
-count against it, the front's halt test against the full gap distance."""
+layer's not sliced again, the band count raster against a brute-force count, the front's halt
+test against the full gap distance."""
 
 from __future__ import annotations
 
@@ -85,37 +85,23 @@ def test_band_counts_mark_the_cells_within_half_a_width_of_the_resampled_points(
     from fabkit.lce.slicer.polyline import resample
 
     rng = np.random.default_rng(3)
-    dom = box(0.01, -0.02, 2.3, 1.7)
-    paths = [np.column_stack([rng.uniform(0, 2.3, 5), rng.uniform(0, 1.7, 5)]) for _ in range(6)]
-    paths.append(np.array([[0.0, 0.48], [2.3, 0.48]]))  # along a row of cell centres
-    for d, grid in ((0.2, 0.125), (0.25, 0.25), (0.3, 0.5)):
-        count, inside, _ = pq.band_counts(dom, paths, d, grid)
-        h = grid * d
-        ny, nx = count.shape
-        xc = dom.bounds[0] + (np.arange(nx) + 0.5) * h
-        yc = dom.bounds[1] + (np.arange(ny) + 0.5) * h
-        want = np.zeros((ny, nx), int)
-        for p in paths:
-            q = resample(p, 0.5 * h)
-            dist = np.hypot(xc[None, :, None] - q[:, 0], yc[:, None, None] - q[:, 1])
-            want += (dist <= 0.5 * d).any(axis=2)
-        assert np.array_equal(count, want)
-        assert inside.shape == count.shape
-
-
-def test_the_ends_pass_counts_the_bands_as_path_quality_does():
-    from fabkit.lce import path_quality as pq
-    from fabkit.lce.slicer import ends
-
-    rng = np.random.default_rng(4)
-    dom = box(0.01, -0.02, 2.3, 1.7).union(box(1.0, 1.0, 3.0, 2.5))
-    paths = [np.column_stack([rng.uniform(0, 3, 6), rng.uniform(0, 2.5, 6)]) for _ in range(8)]
-    paths.append(np.array([[0.0, 0.48], [2.3, 0.48]]))  # along a row of cell centres
-    for d, grid in ((0.2, 0.125), (0.25, 0.25), (0.3, 0.5)):
-        count, inside = ends.band_counts(dom, paths, d, grid)
-        want, want_inside, _ = pq.band_counts(dom, paths, d, grid)
-        assert np.array_equal(count, want) and np.array_equal(inside, want_inside)
-        assert count.max() >= 3  # paths cross
+    for dom in (box(0.01, -0.02, 2.3, 1.7), box(0.01, -0.02, 2.3, 1.7).union(box(1.0, 1.0, 3.0, 2.5))):
+        paths = [np.column_stack([rng.uniform(0, 3, 6), rng.uniform(0, 2.5, 6)]) for _ in range(8)]
+        paths.append(np.array([[0.0, 0.48], [2.3, 0.48]]))  # along a row of cell centres
+        for d, grid in ((0.2, 0.125), (0.25, 0.25), (0.3, 0.5)):
+            count, inside, _ = pq.band_counts(dom, paths, d, grid)
+            h = grid * d
+            ny, nx = count.shape
+            xc = dom.bounds[0] + (np.arange(nx) + 0.5) * h
+            yc = dom.bounds[1] + (np.arange(ny) + 0.5) * h
+            want = np.zeros((ny, nx), int)
+            for p in paths:
+                q = resample(p, 0.5 * h)
+                dist = np.hypot(xc[None, :, None] - q[:, 0], yc[:, None, None] - q[:, 1])
+                want += (dist <= 0.5 * d).any(axis=2)
+            assert np.array_equal(count, want) and count.max() >= 3  # paths cross
+            X, Y = np.meshgrid(xc, yc)
+            assert np.array_equal(inside, shapely.contains_xy(dom, X, Y))
 
 
 def test_the_front_halt_test_is_the_gap_distance_below_the_limit():

@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from fabkit.lce.slicer.polyline import path_length, resample
 from fabkit.lce.slicer.raster import check_cells
@@ -59,8 +60,8 @@ def band_counts(domain, paths, line_width, grid=0.125):
     nx, ny = int(math.ceil((x1 - x0) / h)), int(math.ceil((y1 - y0) / h))
     check_cells(nx, ny, h, "quality_grid")
     inside = _inside_cells(domain, x0, y0, h, nx, ny)
-    count = np.zeros(ny * nx, np.int32)
-    last = np.full(ny * nx, -1)  # last path that marked each cell: counts distinct paths without sorting
+    count = np.zeros((ny, nx), np.int32)
+    last = np.full((ny, nx), -1)  # last path that marked each cell: counts distinct paths without sorting
     m = int(math.ceil(r / h)) + 1
     oi, oj = np.mgrid[-m : m + 1, -m : m + 1]
     disc = np.hypot(oi, oj) <= r / h + 0.75  # farther offsets can never be within r
@@ -69,18 +70,34 @@ def band_counts(domain, paths, line_width, grid=0.125):
     ring = disc & ~sure
     for k, p in enumerate(paths):
         q = resample(np.asarray(p, float), 0.5 * h)
-        ci = np.floor((q[:, 1] - y0) / h).astype(int)
-        cj = np.floor((q[:, 0] - x0) / h).astype(int)
-        moved = np.ones(len(ci), bool)  # the first point of each run in one cell
-        moved[1:] = (ci[1:] != ci[:-1]) | (cj[1:] != cj[:-1])
-        flat = _offset_cells(ci[moved], cj[moved], oi[sure], oj[sure], ny, nx)[0]
-        ii, jj, ok = _offset_cells(ci, cj, oi[ring], oj[ring], ny, nx)[1:]
-        ok &= np.hypot(x0 + (jj + 0.5) * h - q[:, :1], y0 + (ii + 0.5) * h - q[:, 1:]) <= r
-        flat = np.concatenate([flat, (ii * nx + jj)[ok]])
-        flat = flat[last[flat] != k]
-        count[flat] += 1  # fancy += adds once per distinct cell
-        last[flat] = k
-    return count.reshape(ny, nx), inside, h * h
+        _count_path(count, last, k, q, x0, y0, h, r, oi[sure], oj[sure], oi[ring], oj[ring])
+    return count, inside, h * h
+
+
+@njit(cache=True)
+def _count_path(count, last, k, q, x0, y0, h, r, si, sj, ri, rj):
+    """Count path k once in every cell within r of one of its points q: the cells at the offsets
+    (si, sj) from a point's cell untested (once per run of points in one cell), those at (ri, rj)
+    where the cell centre is within r."""
+    ny, nx = count.shape
+    pi, pj = -1, -1
+    for n in range(len(q)):
+        ci = int(math.floor((q[n, 1] - y0) / h))
+        cj = int(math.floor((q[n, 0] - x0) / h))
+        if ci != pi or cj != pj:
+            for o in range(len(si)):
+                i, j = ci + si[o], cj + sj[o]
+                if 0 <= i < ny and 0 <= j < nx and last[i, j] != k:
+                    count[i, j] += 1
+                    last[i, j] = k
+            pi, pj = ci, cj
+        for o in range(len(ri)):
+            i, j = ci + ri[o], cj + rj[o]
+            if i < 0 or i >= ny or j < 0 or j >= nx or last[i, j] == k:
+                continue
+            if math.hypot(x0 + (j + 0.5) * h - q[n, 0], y0 + (i + 0.5) * h - q[n, 1]) <= r:
+                count[i, j] += 1
+                last[i, j] = k
 
 
 _INSIDE = {}  # (shape, raster) -> inside mask: the ends pass and method 'auto' count one shape many times
@@ -97,14 +114,6 @@ def _inside_cells(domain, x0, y0, h, nx, ny):
             _INSIDE.clear()
         _INSIDE[key] = shapely.contains_xy(domain, X, Y)
     return _INSIDE[key].copy()
-
-
-def _offset_cells(ci, cj, oi, oj, ny, nx):
-    """(flat indices of the cells at the offsets from every cell (ci, cj) inside the raster, and the
-    row, column and in-raster mask arrays (cells, offsets) they come from)."""
-    ii, jj = ci[:, None] + oi, cj[:, None] + oj
-    ok = (ii >= 0) & (ii < ny) & (jj >= 0) & (jj < nx)
-    return (ii * nx + jj)[ok], ii, jj, ok
 
 
 def layer_quality(fld, paths, line_width, grid=0.125, limit_deg=10.0, counts=None) -> dict:

@@ -20,57 +20,21 @@ import math
 import numpy as np
 from numba import njit
 
-from fabkit.lce.slicer.polyline import arc_lengths, path_length, points_at, resample
+from fabkit.lce.slicer.polyline import arc_lengths, path_length, points_at
 from fabkit.lce.slicer.tracing import trace
 
 
 class _Counts:
-    """Distinct paths within d/2 of every cell centre of a raster over the shape, and the inside mask:
-    path_quality.band_counts's raster (the same rule, compiled: `band_counts`)."""
+    """Distinct paths within d/2 of every cell centre of a raster over the shape, and the inside mask
+    (path_quality.band_counts)."""
 
     def __init__(self, domain, paths, d, grid):
-        self.count, self.inside = band_counts(domain, paths, d, grid)
+        from fabkit.lce import path_quality
+
+        self.count, self.inside, _ = path_quality.band_counts(domain, paths, d, grid)
         self.h = grid * d
         self.x0, self.y0 = domain.bounds[:2]
         self.r = 0.5 * d
-
-
-def band_counts(domain, paths, d, grid):
-    """(count, inside) as path_quality.band_counts(domain, paths, d, grid) gives them: the distinct
-    paths (resampled every half cell) within d/2 of each cell centre of a raster of grid * d cells from
-    the shape's lower left corner, and the mask of the cell centres inside the shape."""
-    from fabkit.lce import path_quality
-
-    _, inside, _ = path_quality.band_counts(domain, [], d, grid)  # the inside mask (cached there)
-    h, r = grid * d, 0.5 * d
-    m = int(math.ceil(r / h)) + 1
-    oi, oj = np.mgrid[-m : m + 1, -m : m + 1]
-    disc = np.hypot(oi, oj) <= r / h + 0.75  # farther offsets can never be within r
-    # offsets within r of every point of the centre cell (a margin far above rounding): not tested
-    sure = np.hypot(np.abs(oi) + 0.5, np.abs(oj) + 0.5) <= r / h - 0.01
-    count = np.zeros(inside.shape, np.int32)
-    last = np.full(inside.shape, -1)
-    x0, y0 = domain.bounds[:2]
-    for k, p in enumerate(paths):
-        q = resample(np.asarray(p, float), 0.5 * h)
-        _count_path(count, last, k, q, x0, y0, h, r, oi[disc], oj[disc], sure[disc])
-    return count, inside
-
-
-@njit(cache=True)
-def _count_path(count, last, k, q, x0, y0, h, r, oi, oj, sure):
-    """Count path k once in every cell within r of one of its points q."""
-    ny, nx = count.shape
-    for n in range(len(q)):
-        ci = int(math.floor((q[n, 1] - y0) / h))
-        cj = int(math.floor((q[n, 0] - x0) / h))
-        for o in range(len(oi)):
-            i, j = ci + oi[o], cj + oj[o]
-            if i < 0 or i >= ny or j < 0 or j >= nx or last[i, j] == k:
-                continue
-            if sure[o] or math.hypot(x0 + (j + 0.5) * h - q[n, 0], y0 + (i + 0.5) * h - q[n, 1]) <= r:
-                count[i, j] += 1
-                last[i, j] = k
 
 
 def extensions(fld, poly, paths, step, reach):

@@ -126,14 +126,19 @@ def farthest_seeds(canvas, cfg, tried):
 def _maxima(score, mask, level, cell):
     """Local maxima of `score` inside `mask` and >= level, at most one per cell x cell block
     (deterministic: highest score, then lowest raster index)."""
-    from scipy.ndimage import maximum_filter
-
-    mx = maximum_filter(score, size=3, mode="nearest")
-    cand = mask & (score >= level) & (score >= mx - 1e-12)
-    ii, jj = np.nonzero(cand)
+    ii, jj = np.nonzero(mask & (score >= level))
+    s = score[ii, jj]
+    # the 3 x 3 maximum about each candidate (the raster's edge cells repeated), at the few candidates
+    ny, nx = score.shape
+    mx = s.copy()
+    for di in (-1, 0, 1):
+        i = np.minimum(np.maximum(ii + di, 0), ny - 1)
+        for dj in (-1, 0, 1):
+            np.maximum(mx, score[i, np.minimum(np.maximum(jj + dj, 0), nx - 1)], out=mx)
+    top = s >= mx - 1e-12
+    ii, jj, s = ii[top], jj[top], s[top]
     if len(ii) == 0:
         return ii, jj
-    s = score[ii, jj]
     block = (ii // cell) * (score.shape[1] // cell + 1) + jj // cell
     order = np.lexsort((ii * score.shape[1] + jj, -s, block))
     b = block[order]

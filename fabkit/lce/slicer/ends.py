@@ -53,7 +53,7 @@ def extensions(fld, poly, paths, step, reach):
             continue
         q = q[i:] if float(n @ t) >= 0 else q[: i + 1][::-1]
         s = arc_lengths(q)
-        out.append(np.vstack([q[s < reach], points_at(q, s, [reach])]) if s[-1] > reach else q)
+        out.append(np.concatenate([q[s < reach], points_at(q, s, [reach])]) if s[-1] > reach else q)
     return out
 
 
@@ -89,7 +89,7 @@ def _tune_end(counts, path, ext, gain, cost, trim, keep, keep_cover=True):
     cost over the cells that change (see module doc), the count raster updated; None when no move
     pays. `keep` is the shortest length the path may be trimmed to; with `keep_cover` no trim opens
     a gap."""
-    c = np.vstack([path, ext[1:]]) if len(ext) > 1 else path
+    c = np.concatenate([path, ext[1:]]) if len(ext) > 1 else path
     s = arc_lengths(c)
     L = s[len(path) - 1]
     lo = max(L - trim, min(keep, L))
@@ -105,7 +105,7 @@ def _tune_end(counts, path, ext, gain, cost, trim, keep, keep_cover=True):
     )  # fmt: skip
     if k < 0:
         return None
-    return np.vstack([c[s < u[k]], points_at(c, s, u[k : k + 1])])
+    return np.concatenate([c[s < u[k]], points_at(c, s, u[k : k + 1])])
 
 
 @njit(cache=True)

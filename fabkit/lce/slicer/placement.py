@@ -116,10 +116,10 @@ def cut(path, i0, dist, limit):
     run = path[a : b + 1]
     if a > 0:  # interpolate between the bad point a-1 and the good point a
         s = (dist[a] - limit) / max(dist[a] - dist[a - 1], 1e-12)
-        run = np.vstack([path[a] + s * (path[a - 1] - path[a]), run])
+        run = np.concatenate([(path[a] + s * (path[a - 1] - path[a]))[None], run])
     if b < len(path) - 1:
         s = (dist[b] - limit) / max(dist[b] - dist[b + 1], 1e-12)
-        run = np.vstack([run, path[b] + s * (path[b + 1] - path[b])])
+        run = np.concatenate([run, (path[b] + s * (path[b + 1] - path[b]))[None]])
     return run
 
 

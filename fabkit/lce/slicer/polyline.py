@@ -10,11 +10,11 @@ def resample(path, spacing):
     path = np.asarray(path, float)
     if len(path) < 2:
         return path
-    seg = np.diff(path, axis=0)
+    seg = path[1:] - path[:-1]
     n = np.maximum(1, np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / spacing).astype(int))
     t = np.concatenate([np.arange(k) / k for k in n]) if len(n) < 64 else _fractions(n)
     start = np.repeat(path[:-1], n, axis=0)
-    return np.vstack([start + np.repeat(seg, n, axis=0) * t[:, None], path[-1:]])
+    return np.concatenate([start + np.repeat(seg, n, axis=0) * t[:, None], path[-1:]])
 
 
 def _fractions(n):
@@ -26,7 +26,9 @@ def _fractions(n):
 
 def arc_lengths(path):
     """Arc length from the first point at every point of a polyline (n, 2)."""
-    return np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+    path = np.asarray(path)
+    seg = path[1:] - path[:-1]
+    return np.concatenate([[0.0], np.cumsum(np.hypot(seg[:, 0], seg[:, 1]))])
 
 
 def points_at(path, s, t):
@@ -48,7 +50,11 @@ def even_points(path, spacing, phase=0.0):
 
 
 def path_length(p):
-    return float(np.sum(np.hypot(*np.diff(np.asarray(p), axis=0).T))) if len(p) > 1 else 0.0
+    if len(p) < 2:
+        return 0.0
+    p = np.asarray(p)
+    seg = p[1:] - p[:-1]
+    return float(np.sum(np.hypot(seg[:, 0], seg[:, 1])))
 
 
 def simplify(path, tol):

@@ -47,13 +47,14 @@ class DistanceRaster:
 
     def cell(self, p):
         """Row and column of the cell holding each point p (n, 2), clipped to the raster."""
-        j = np.clip(np.floor((p[:, 0] - self.x0) / self.h).astype(int), 0, self.nx - 1)
-        i = np.clip(np.floor((p[:, 1] - self.y0) / self.h).astype(int), 0, self.ny - 1)
+        j = np.minimum(np.maximum(np.floor((p[:, 0] - self.x0) / self.h).astype(int), 0), self.nx - 1)
+        i = np.minimum(np.maximum(np.floor((p[:, 1] - self.y0) / self.h).astype(int), 0), self.ny - 1)
         return i, j
 
     def sample(self, p):
         """Bilinear interpolation at points p (n, 2)."""
-        return self.sample_xy(p[:, 0], p[:, 1])
+        p = np.asarray(p, float)
+        return _sample_all(self.d, self.x0, self.y0, self.h, p[:, 0], p[:, 1])
 
     def sample_xy(self, x, y):
         """Bilinear interpolation at the points (x, y)."""

@@ -393,6 +393,6 @@ def _by_seed(lanes, closed, seeds):
         bk = b[1:][::-1]
         if len(f) > 8 and closed[i]:
             bk = bk[:0]  # closed orbit: the forward lane already has it all
-        paths.append(np.vstack([bk, f]))
+        paths.append(np.concatenate([bk, f]))
         seed_idx.append(len(bk))
     return paths, seed_idx

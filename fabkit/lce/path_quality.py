@@ -19,7 +19,7 @@ import math
 import numpy as np
 from numba import njit
 
-from fabkit.lce.slicer.polyline import path_length, resample
+from fabkit.lce.slicer.polyline import path_length
 from fabkit.lce.slicer.raster import check_cells
 
 
@@ -69,35 +69,57 @@ def band_counts(domain, paths, line_width, grid=0.125):
     sure = np.hypot(np.abs(oi) + 0.5, np.abs(oj) + 0.5) <= r / h - 0.01
     ring = disc & ~sure
     for k, p in enumerate(paths):
-        q = resample(np.asarray(p, float), 0.5 * h)
-        _count_path(count, last, k, q, x0, y0, h, r, oi[sure], oj[sure], oi[ring], oj[ring])
+        p = np.asarray(p, float)
+        _count_path(count, last, k, p, 0.5 * h, x0, y0, h, r, oi[sure], oj[sure], oi[ring], oj[ring])
     return count, inside, h * h
 
 
 @njit(cache=True)
-def _count_path(count, last, k, q, x0, y0, h, r, si, sj, ri, rj):
-    """Count path k once in every cell within r of one of its points q: the cells at the offsets
-    (si, sj) from a point's cell untested (once per run of points in one cell), those at (ri, rj)
-    where the cell centre is within r."""
+def _count_path(count, last, k, p, ds, x0, y0, h, r, si, sj, ri, rj):
+    """Count path k once in every cell within r of one of its points: the polyline p resampled no
+    more than ds apart (as polyline.resample does it, point by point)."""
+    cell = (-1, -1)
+    if len(p) < 2:
+        for n in range(len(p)):
+            cell = _count_point(count, last, k, p[n, 0], p[n, 1], cell, x0, y0, h, r, si, sj, ri, rj)
+        return
+    for n in range(len(p) - 1):
+        dx, dy = p[n + 1, 0] - p[n, 0], p[n + 1, 1] - p[n, 1]
+        m = max(1, int(math.ceil(math.hypot(dx, dy) / ds)))
+        for j in range(m):
+            t = j / m
+            x, y = p[n, 0] + dx * t, p[n, 1] + dy * t
+            cell = _count_point(count, last, k, x, y, cell, x0, y0, h, r, si, sj, ri, rj)
+    _count_point(count, last, k, p[-1, 0], p[-1, 1], cell, x0, y0, h, r, si, sj, ri, rj)
+
+
+@njit(cache=True)
+def _count_point(count, last, k, x, y, prev, x0, y0, h, r, si, sj, ri, rj):
+    """Mark path k in the cells within r of (x, y): those at the offsets (si, sj) from its cell
+    untested (only when the cell differs from `prev`, the last point's), those at (ri, rj) where the
+    cell centre is within r. Returns the point's cell."""
     ny, nx = count.shape
-    pi, pj = -1, -1
-    for n in range(len(q)):
-        ci = int(math.floor((q[n, 1] - y0) / h))
-        cj = int(math.floor((q[n, 0] - x0) / h))
-        if ci != pi or cj != pj:
-            for o in range(len(si)):
-                i, j = ci + si[o], cj + sj[o]
-                if 0 <= i < ny and 0 <= j < nx and last[i, j] != k:
-                    count[i, j] += 1
-                    last[i, j] = k
-            pi, pj = ci, cj
-        for o in range(len(ri)):
-            i, j = ci + ri[o], cj + rj[o]
-            if i < 0 or i >= ny or j < 0 or j >= nx or last[i, j] == k:
-                continue
-            if math.hypot(x0 + (j + 0.5) * h - q[n, 0], y0 + (i + 0.5) * h - q[n, 1]) <= r:
+    ci = int(math.floor((y - y0) / h))
+    cj = int(math.floor((x - x0) / h))
+    if (ci, cj) != prev:
+        for o in range(len(si)):
+            i, j = ci + si[o], cj + sj[o]
+            if 0 <= i < ny and 0 <= j < nx and last[i, j] != k:
                 count[i, j] += 1
                 last[i, j] = k
+    # squared distances clear of r by far more than rounding decide alone; hypot decides the rest
+    lo2, hi2 = (r * (1 - 1e-9)) ** 2, (r * (1 + 1e-9)) ** 2
+    for o in range(len(ri)):
+        i, j = ci + ri[o], cj + rj[o]
+        if i < 0 or i >= ny or j < 0 or j >= nx or last[i, j] == k:
+            continue
+        dx, dy = x0 + (j + 0.5) * h - x, y0 + (i + 0.5) * h - y
+        d2 = dx * dx + dy * dy
+        if d2 > hi2 or (d2 >= lo2 and math.hypot(dx, dy) > r):
+            continue
+        count[i, j] += 1
+        last[i, j] = k
+    return ci, cj
 
 
 _INSIDE = {}  # (shape, raster) -> inside mask: the ends pass and method 'auto' count one shape many times

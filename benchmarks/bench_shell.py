@@ -303,6 +303,37 @@ def heavy_elastica_tip(a: float, length: float) -> float:
     return float(np.trapezoid(np.sin(sol.sol(s)[0]), s))
 
 
+def buckling(quick):
+    print(
+        "\n## Euler buckling: a flat strip (30 x 2 mm, t = 0.2, mu = 1, lambdas 0.9/1.2) pushed end to end"
+        " by its end rows of nodes (hinges) vs pi^2 E I / L^2; the ramp leaves the flat saddle along its"
+        " unstable mode (without that push it stays flat up to the first state)"
+    )
+    from shapely.geometry import box
+
+    from fabkit.lce.field import DirectorField
+    from fabkit.shell import experiments as ex
+
+    lam, L, W, t = (0.9, 1.2), 30.0, 2.0, 0.2
+    f = DirectorField(box(0.0, -W / 2, L, W / 2), lambda x, y: 0.0 * x)
+    r = float(np.hypot(20.0, W / 2)) + 1e-6  # discs beyond the ends: they take the end rows only
+    ramp = ex.Ramp("grip", 0.03, 6, hold=(-20.0, 0.0, r), grip=(L + 20.0, 0.0, r), direction=(-1, 0, 0))
+    euler = np.pi**2 * (3 * lam[1] * W * t**3 / 12) / (lam[0] * L) ** 2
+    head = ("h mm", "tris", "buckled mm", "F/Euler", "bow mm", "elastica", "s")
+    print(" ".join(f"{x:>10s}" for x in head))
+    for h in (0.7,) if quick else (0.7, 0.5, 0.35):
+        t0 = time.perf_counter()
+        p = predict(f, *lam, t, 1.0, mesh_size=h, perturbation=1e-6)
+        c = ex.run_ramp(p, *lam, 1.0, ramp)
+        at = ex.summary(c)["buckled_at"]
+        row = (f"{h:g}", str(len(p.mesh.triangles)), "none" if at is None else f"{at:.3g}")
+        # small-bow elastica: the shortening the bow takes (travel less the elastic part) = pi^2 a^2 / (4 L)
+        bent = ramp.distance - c.force[-1] * lam[0] * L / (3 * t * lam[1] * W)
+        row += (f"{c.force[-1] / euler:.4f}", f"{np.abs(c.X[:, 2]).max():.3f}")
+        row += (f"{2 / np.pi * np.sqrt(bent * lam[0] * L):.3f}", f"{time.perf_counter() - t0:.1f}")
+        print(" ".join(f"{x:>10s}" for x in row))
+
+
 def resting(quick):
     print(
         "\n## Resting under gravity: a flat strip (20 x 2 mm, t = 0.2, density 1.2 g/cm^3) clamped over"
@@ -529,6 +560,7 @@ def main(argv=None):
             "convergence",
             "gradient",
             "tensile_classes",
+            "buckling",
             "resting",
             "holding",
             "holding_mesh",
@@ -536,8 +568,8 @@ def main(argv=None):
     )
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
-    parts = (speed, contact, press, cones, strips, thickness, convergence, gradient, tensile_classes, resting)
-    parts += (holding, holding_mesh)
+    parts = (speed, contact, press, cones, strips, thickness, convergence, gradient, tensile_classes)
+    parts += (buckling, resting, holding, holding_mesh)
     for part in parts:
         if a.only in (None, part.__name__):
             part(a.quick)

@@ -63,6 +63,27 @@ def test_force_ramp_moves_the_grip_as_the_displacement_ramp_needs():
     assert s["peak_force"] == pytest.approx(0.01) and s["move"] == "force"
 
 
+def test_a_compressed_strip_leaves_the_flat_saddle_at_the_euler_load(monkeypatch):
+    """Pushed end to end past its buckling load, the flat strip is a saddle; the ramp leaves it along the
+    unstable mode at once and carries the Euler load pi^2 E I / L^2 of a strip pinned at both ends (the
+    clamps hold one row of nodes: a hinge), E = 3 mu, L and the width in the actuated metric. Without the
+    push (KICK = 0) the first state stays on the flat branch at ~4x that load."""
+    from fabkit.shell import experiments as ex
+
+    p = _flat_strip()
+    hold, grip = _clamps()
+    ramp = Ramp("grip", 0.015, steps=3, hold=hold, grip=grip, direction=(-1, 0, 0))
+    euler = np.pi**2 * (3 * 1.0 * LAM[1] * 2.0 * 0.2**3 / 12) / (LAM[0] * 30.0) ** 2
+    c = run_ramp(p, *LAM, 1.0, ramp)
+    assert c.success and list(c.buckled) == [False, True, False, False]
+    assert c.force[1:] == pytest.approx(euler, rel=0.02)
+    assert np.abs(c.X[:, 2]).max() > 0.2  # bowed out of plane
+    assert summary(c)["buckled_at"] == pytest.approx(0.005)
+    monkeypatch.setattr(ex, "KICK", 0.0)
+    flat = run_ramp(p, *LAM, 1.0, ramp)
+    assert not flat.buckled.any() and flat.force[1] > 3 * euler
+
+
 def test_tensile_tests_of_the_four_classes_order_as_found():
     """End-to-end pulls of the four LCE strips (toluene, w = 5 mm, L = 10 mm): positive folds, with the
     longer (stretched) fold line, take the most force once their slack is taken up, S+ above A+, and A+
@@ -161,7 +182,7 @@ def test_simulate_stage_writes_the_load_curve(tmp_path):
     s = json.loads((out / "summary.json").read_text())["simulate"]["load_curve"]
     assert s["states"] == 3 and s["success"] and s["peak_force"] > 0 and s["stiffness"] > 0
     rows = (out / "load_curve.csv").read_text().splitlines()
-    assert rows[0] == "displacement_mm,force_N,converged,contacts" and len(rows) == 4
+    assert rows[0] == "displacement_mm,force_N,converged,contacts,buckled" and len(rows) == 4
     assert (out / "load_curve.png").stat().st_size > 0 and (out / "load_end.vtk").exists()
     vtk = (out / "shell.vtk").read_text()
     assert "VECTORS contact_force double" in vtk and "SCALARS contact_pairs double" in vtk

@@ -11,6 +11,11 @@ A moved sphere can grip by friction (`friction` > 0): lagged smoothed Coulomb (c
 normal forces and tangent planes taken from the equilibrium before each increment, the slip measured from
 there; friction saturates over a slip of `SLIP` times the thickness.
 
+A grip or force ramp follows the stable branch: an equilibrium that is a saddle (the Hessian with the
+clamps held has a negative eigenvalue, `solver.unstable_mode`) is left along its unstable mode, pushed
+`KICK` thicknesses, and solved again; such a state is marked `buckled`. (Not a sphere ramp: its lagged
+friction is not the Hessian of one potential.)
+
 Forces: the reaction on clamped nodes is the gradient of the total energy there (N, energies in mJ with
 positions in mm); the force to hold a moved sphere is minus the gradient of its contact penalty summed
 over the sheet. Both are reported along the ramp's direction, positive when the sheet resists.
@@ -31,6 +36,7 @@ from fabkit.shell import solver
 MOVES = ("grip", "sphere", "force")
 SLIP = 0.05  # slip (in sheet thicknesses) over which the smoothed friction force rises to mu * normal force
 LAGS = 2  # re-solves of a friction increment with the normal forces updated at its last solution
+KICK = 1.0  # the push off a saddle along its unstable mode, in sheet thicknesses (largest node move)
 
 
 @dataclass(frozen=True)
@@ -57,14 +63,16 @@ class Ramp:
 class LoadCurve(Outcome):
     """Per ramp state (the actuated start first): the travel along the direction (mm; for a force ramp,
     the grip's mean displacement), the force along it (N), whether that state converged and the number
-    of contacts. A level with no equilibrium ends the ramp as a last row with force nan. X: the last
-    equilibrium; direction: the unit ramp direction; states: positions of every equilibrium (if kept)."""
+    of contacts, and whether the ramp reached it by leaving a saddle (buckled). A level with no
+    equilibrium ends the ramp as a last row with force nan. X: the last equilibrium; direction: the unit
+    ramp direction; states: positions of every equilibrium (if kept)."""
 
     move: str
     displacement: np.ndarray
     force: np.ndarray
     converged: np.ndarray
     contacts: np.ndarray
+    buckled: np.ndarray
     direction: np.ndarray
     X: np.ndarray
     states: list = field(default_factory=list)  # positions of every state (kept when asked)
@@ -215,6 +223,22 @@ def _advance(pred, lam, mu, setup, ramp, X, lo: float, hi: float, depth: int):
     return _advance(pred, lam, mu, setup, ramp, Xm, mid, hi, depth + 1)
 
 
+def _stable(pred, lam, mu, setup: _Setup, ramp: Ramp, X):
+    """X, or when X is a saddle the equilibrium reached from X pushed along its unstable mode if that has
+    the lower energy: (positions, whether it left a saddle)."""
+    if ramp.move == "sphere":
+        return X, False
+    model, tg = pred.result.model, pred.result.target
+    mode = solver.unstable_mode(model, tg, X, setup.extra)
+    if mode is None:
+        return X, False
+    push = KICK * float(pred.thickness) / float(np.max(np.linalg.norm(mode, axis=1)))
+    r = _solve(pred, lam, mu, X + push * mode, setup.extra, ramp)
+    if r.success and r.energy < en.energy(model, tg, X) + setup.extra.energy(X):
+        return r.X, True
+    return X, False
+
+
 def _relag(contact, X) -> None:
     """The lagged friction's normal forces updated at X (same nodes, tangent planes and slip origins):
     a node that has left the sphere no longer rubs on it."""
@@ -242,7 +266,8 @@ def run_ramp(
     X = pred.result.X.copy()
     lam = (lam_par, lam_perp)
     levels = np.linspace(0.0, ramp.distance, ramp.steps + 1)
-    rows = [(0.0, _reaction(pred, setup, X), True, _contacts(setup, X))]
+    X, kicked = _stable(pred, lam, mu, setup, ramp, X)
+    rows = [(0.0, _reaction(pred, setup, X), True, _contacts(setup, X), kicked)]
     states = [X.copy()] if keep else []
     ok, ended = True, "converged"
     for lo, hi in zip(levels[:-1], levels[1:]):
@@ -250,10 +275,10 @@ def run_ramp(
         if not ok:
             # no equilibrium: the level is recorded with no force (an unconverged iterate's reaction
             # means nothing) and the ramp ends at the last equilibrium
-            rows.append((_travel(setup, ramp, Xn, hi), np.nan, False, _contacts(setup, Xn)))
+            rows.append((_travel(setup, ramp, Xn, hi), np.nan, False, _contacts(setup, Xn), False))
             break
-        X = Xn
-        rows.append((_travel(setup, ramp, X, hi), _reaction(pred, setup, X), ok, _contacts(setup, X)))
+        X, kicked = _stable(pred, lam, mu, setup, ramp, Xn)
+        rows.append((_travel(setup, ramp, X, hi), _reaction(pred, setup, X), ok, _contacts(setup, X), kicked))
         if progress is not None:
             progress(f"state {len(rows) - 1} of {ramp.steps}: level {hi:.4g}, force {rows[-1][1]:.4g} N")
         if keep:
@@ -265,7 +290,7 @@ def run_ramp(
             break
     if setup.extra.contact is not None:
         setup.extra.contact.friction = None
-    u, f, conv, nc = (np.array(c) for c in zip(*rows))
+    u, f, conv, nc, kicked = (np.array(c) for c in zip(*rows))
     if ramp.move == "force":
         f = np.where(conv, levels[: len(u)], np.nan)
     return LoadCurve(
@@ -278,6 +303,7 @@ def run_ramp(
         force=f,
         converged=conv.astype(bool),
         contacts=nc.astype(int),
+        buckled=kicked.astype(bool),
         direction=setup.direction,
         X=X,
         states=states,
@@ -333,7 +359,8 @@ def pressing_force(contact, X, sphere) -> float:
 
 
 def summary(curve: LoadCurve) -> dict:
-    """The figures of a load curve: peak force and where, initial stiffness, the end."""
+    """The figures of a load curve: peak force and where, initial stiffness, the end, where it first
+    left a saddle (buckled_at, None if it never did)."""
     i = curve.peak
     last = int(np.flatnonzero(curve.converged)[-1])
     drop = float(curve.force[last]) < 0.9 * float(curve.force[i]) and i < last
@@ -348,6 +375,7 @@ def summary(curve: LoadCurve) -> dict:
         "final_force": float(curve.force[last]),
         "final_displacement": float(curve.displacement[last]),
         "force_drops_after_peak": bool(drop),
+        "buckled_at": float(curve.displacement[curve.buckled][0]) if np.any(curve.buckled) else None,
         "seconds": round(curve.seconds, 3),
     }
 
@@ -409,15 +437,16 @@ def tensile_figures(curve: LoadCurve, line: np.ndarray, bound: float, buckle: fl
     """Figures of a tensile test (line from `tensile`; bound: the kinematic bound max |kappa_g| of the
     fold): initial stiffness (N/mm); the lock, where the fold line's curvature reaches the bound (an
     isometry can unbend no further: travel and force there, and the stiffness from there to the end);
-    the force at the end; the buckling load: the force at the first state whose fold line leaves its
-    plane by more than `buckle` of its length (rms) beyond where it started, None if it never does."""
+    the force at the end; the buckling load: the force at the first state the ramp reached by leaving a
+    saddle or whose fold line leaves its plane by more than `buckle` of its length (rms) beyond where it
+    started, None if none does."""
     u, f = curve.displacement[curve.converged], curve.force[curve.converged]  # the states of `line`
     kb = line[:, 3] / bound
     lock_u = _crossing(kb, u, 1.0) if kb[0] > 1.0 else 0.0
     lock_f = _crossing(kb, f, 1.0) if kb[0] > 1.0 else 0.0
     after = np.isfinite(lock_u) and u[-1] > lock_u
     dev = (line[:, 2] - line[0, 2]) / line[:, 0]
-    out = np.flatnonzero(dev > buckle)
+    out = np.flatnonzero((dev > buckle) | curve.buckled[curve.converged])
     return {
         "stiffness": curve.stiffness(),
         "kappa_over_bound": float(kb[0]),

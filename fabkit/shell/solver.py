@@ -126,8 +126,10 @@ class _Cholesky:
 
     def _pattern(self, H) -> bool:
         """Take H's pattern; True when it is the one already analysed."""
-        if self.symbolic is not None and np.array_equal(H.indptr, self.indptr) and np.array_equal(
-            H.indices, self.indices
+        if (
+            self.symbolic is not None
+            and np.array_equal(H.indptr, self.indptr)
+            and np.array_equal(H.indices, self.indices)
         ):
             return True
         self.indptr, self.indices = H.indptr.copy(), H.indices.copy()
@@ -336,6 +338,31 @@ class _Newton:
             it += 1
             # trust the exact model more after a full step
             self.sigma = (0.0 if self.sigma <= 1e-9 else 0.1 * self.sigma) if alpha == 1.0 else self.sigma
+
+
+def unstable_mode(model, tg, X, extra=None, iterations: int = 40):
+    """A unit direction (N, 3) of negative curvature of the total energy at the equilibrium X (pinned
+    nodes held), or None when the exact Hessian there is positive definite. An equilibrium with such a
+    direction is a saddle: a quasi-static path through it has a branch that buckles. The lowest mode comes
+    from inverse iteration on H + s I, s doubled from 1e-8 of the Hessian's scale until H + s I is
+    positive definite, so s < 2 |lowest eigenvalue| and each iteration at least halves the other modes."""
+    newton = _Newton(model, Assembler(model), 1.0, switch=0.0, corrections=0, max_newton=0, extra=extra)
+    H, scale = newton.hessian(tg, X, True, 0.0)
+    chol = _Cholesky(H.shape[0])
+    if chol.factor(H, 0.0) is not None:
+        return None
+    shift = 1e-8 * scale
+    while chol.factor(H, shift) is None:
+        shift *= 2.0
+        if shift > 1e3 * scale:  # not an equilibrium's Hessian
+            return None
+    v = np.random.default_rng(0).standard_normal(H.shape[0])
+    if extra is not None and extra.pinned is not None:
+        v[np.repeat(extra.pinned, 3)] = 0.0
+    for _ in range(iterations):
+        v = chol.solve(v)
+        v /= np.linalg.norm(v)
+    return v.reshape(-1, 3) if v @ (H @ v) < 0 else None
 
 
 def _reporter(progress, step: int, steps: int, t0: float):

@@ -3,8 +3,9 @@
 curvature and fold angles measured on the deformed mesh (compared with the 1D LCE theory when the
 pattern is a single homogeneous fold). With contact or loads, shell.vtk also carries the contact force
 on every node and its self-contact pairs. simulate.ramp adds a quasi-static load ramp after actuation
-(fabkit.shell.experiments): load_curve.csv (displacement, force, converged, contacts), load_curve.png,
-load_end.vtk (the last state), simulate.load_curve and, when a sphere is pulled out, simulate.held_weight."""
+(fabkit.shell.experiments): load_curve.csv (displacement, force, converged, contacts, buckled),
+load_curve.png, load_end.vtk (the last state), simulate.load_curve and, when a sphere is pulled out,
+simulate.held_weight."""
 
 from __future__ import annotations
 
@@ -357,8 +358,12 @@ def _load_ramp(ctx: Run, st: Settings, pred, summary: dict, material) -> list[st
     files = [
         write_csv(
             out / "load_curve.csv",
-            ["displacement_mm", "force_N", "converged", "contacts"],
-            [curve.displacement, curve.force, curve.converged.astype(int), curve.contacts],
+            ["displacement_mm", "force_N", "converged", "contacts", "buckled"],
+            [
+                curve.displacement,
+                curve.force,
+                *(a.astype(int) for a in (curve.converged, curve.contacts, curve.buckled)),
+            ],
         )
     ]
     summary["load_curve"] = ex.summary(curve)

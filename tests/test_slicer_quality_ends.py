@@ -111,4 +111,6 @@ def test_auto_judges_the_first_two_staggered_layers():
         handicap = cfg.auto_margin if c.gap > 0 else 1.0
         objective = [pq.layer_quality(f, lay, d, 0.25)["vs_objective"] for lay in tp.layers]
         score.append(np.mean(objective) / handicap)
-    assert score[cands.index(auto.settings)] == pytest.approx(min(score), rel=1e-9)
+    best = cands[int(np.argmin(score))]
+    # the picked candidate, or its tighter variant where that scores lower
+    assert auto.settings in (best, slicer.tightened(best))

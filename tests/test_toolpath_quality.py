@@ -27,16 +27,21 @@ def test_auto_keeps_the_candidate_with_the_lowest_objective():
         ("evenly_spaced", 1.3, 0.3),
     ]
     assert cands[0].method == "interface" and cands[2].min_length == pytest.approx(1.5 * d)
-    score = []
+    objective, score = [], []
     for c in cands:
         tp = slicer.slice_field(f, c)
+        objective.append(pq.layer_quality(f, tp.layers[0], d, 0.25)["vs_objective"])
         # the gap-ended front is kept only when clearly lower (auto_margin)
-        handicap = cfg.auto_margin if c.gap > 0 else 1.0
-        score.append(pq.layer_quality(f, tp.layers[0], d, 0.25)["vs_objective"] / handicap)
-        if c == auto.settings:
-            assert all(np.array_equal(a, b) for a, b in zip(auto.layers[0], tp.layers[0]))
-    assert auto.settings in cands and score[cands.index(auto.settings)] == min(score)
+        score.append(objective[-1] / (cfg.auto_margin if c.gap > 0 else 1.0))
     assert len(set(score)) == 3
+    k = int(np.argmin(score))
+    # the candidate scoring lowest, or its tighter variant where that scores lower still
+    tight = slicer.tightened(cands[k])
+    assert auto.settings in (cands[k], tight)
+    again = slicer.slice_field(f, auto.settings)
+    assert all(np.array_equal(a, b) for a, b in zip(auto.layers[0], again.layers[0]))
+    tight_objective = pq.layer_quality(f, slicer.slice_field(f, tight).layers[0], d, 0.25)["vs_objective"]
+    assert (auto.settings == tight) == (tight_objective < objective[k])
     # a gap rule already set: no third candidate
     assert len(slicer.auto_candidates(slice_settings(d, gap=1.5))) == 2
 

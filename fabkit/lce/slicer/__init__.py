@@ -19,10 +19,14 @@ Method (farthest-point streamline placement on a distance raster):
   squeezed between two others ends at the same spacing as one converging on a single neighbour;
 - method 'auto' slices the first layer (with staggered layers the first two) with each method and
   with the front ending its lines by that width (`auto_candidates`), and keeps the settings whose
-  layers have the lowest Vector Slicer objective (`_first_layer`); the other layers use them;
+  layers have the lowest Vector Slicer objective (`_first_layer`), then tries those settings
+  `tightened` (a higher steering gain, no turn where a line is squeezed between two paths, the gaps
+  filled) and keeps that where it scores lower; the other layers use them;
 - with `end_reach` > 0 every open line end is then moved along its line, traced on along the
   director or trimmed back, to where the layer's Vector Slicer terms 5 h^2 + o^2 are lowest on a
   count raster of the printed bands, never opening a gap -- `ends`;
+- with `fill_width` > 0 the gaps still at least that many line widths wide then get short
+  streamlines, each kept when the gap it covers outweighs the overlap it makes -- `fill`;
 - paths are simplified (Douglas-Peucker, `tolerance`) and ordered greedily by nearest end, with
   reversal, to keep travel short -- `ordering`;
 - the slices that do not depend on each other (method 'auto''s candidates after the first, the
@@ -91,6 +95,7 @@ class SliceSettings:
     max_rounds: int = 60
     max_seeds: int = 400  # seeds traced per round (the farthest ones)
     steer_gain: float = 2.0  # turn (rad) per relative spacing error
+    steer_squeezed: bool = False  # no turn between two paths less than 2 d apart together
     block: float = 2.0  # at most one seed per block x block line widths per round
     interface_seeds: bool = True
     every: float = 2.0  # evenly_spaced: candidate seeds every `every` line widths along a parent
@@ -99,10 +104,15 @@ class SliceSettings:
     # length in line widths (at most: shorter fill pieces close the wedges those ends leave)
     auto_ends: tuple = (0.3, 1.3, 1.5)
     auto_margin: float = 0.92  # method 'auto': that variant is kept below this share of the best other
+    # method 'auto': the picked settings tried again with this steering gain and the gaps this many d
+    # wide filled (`tightened`), kept when their objective is lower (() : not tried)
+    auto_tight: tuple = (6.0, 0.6)
     gap: float = 0.0  # evenly_spaced: a front line also stops where its two neighbours are < gap * d apart
     workers: int = 3  # processes (this one too) for the independent slices (candidates, layers); 1: here
     end_reach: float = 0.0  # line ends moved by up to this many d to lower the objective (`ends`; 0: off)
     end_overhang: bool = False  # those ends may reach the outline itself (the printed tip past it by d/2)
+    fill_width: float = 0.0  # gaps at least this many d wide get short lines (`fill`; 0: off)
+    fill_length: float = 1.0  # those lines at least this many d long
 
 
 @dataclass(kw_only=True)
@@ -185,7 +195,8 @@ def _first_layer(fld, cfg, pool):
     the one with the lowest Vector Slicer objective (path_quality, on a raster of `choose_grid` line
     widths; the mean of both layers); a tie keeps the first. The front ending its lines by the gap
     width must score below `auto_margin` of the others: the coarse raster does not show all the
-    overlap its ends stack through the layers."""
+    overlap its ends stack through the layers. The one kept is then sliced again `tightened` and
+    replaced when that scores lower (`auto_tight`)."""
     if cfg.method != "auto":
         raw, rounds, start = place_from(fld, cfg)
         return cfg, raw, rounds, None, (rounds, start)
@@ -193,11 +204,27 @@ def _first_layer(fld, cfg, pool):
     best, rounds = None, 0
     for c, (score, raw, n, second, start) in zip(cands, pool.map(_scored, [(c, cfg) for c in cands])):
         rounds += n
+        objective = score
         if c.gap > cfg.gap:
             score /= cfg.auto_margin
         if best is None or score < best[0]:
-            best = (score, c, raw, second, (n, start))
+            best = (score, c, raw, second, (n, start), objective)
+    if cfg.auto_tight:
+        c = tightened(best[1])
+        score, raw, n, second, start = pool.map(_scored, [(c, cfg)])[0]
+        rounds += n
+        if score < best[5]:
+            best = (score, c, raw, second, (n, start), score)
     return best[1], best[2], rounds, best[3], best[4]
+
+
+def tightened(cfg):
+    """Method 'auto''s tighter variant of the settings it picked (`auto_tight`: steering gain, gap
+    width filled): the spacing held closer (a proportional turn leaves a spacing error of
+    turn / gain where lines diverge or converge), no turn where a line is squeezed between two paths,
+    and short lines in the gaps at least that wide (`fill`)."""
+    gain, width = cfg.auto_tight
+    return replace(cfg, steer_gain=gain, steer_squeezed=True, fill_width=width)
 
 
 def _scored(fld, c, cfg):

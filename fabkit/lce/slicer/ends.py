@@ -162,23 +162,33 @@ def _move_end(count, inside, x0, y0, h, r, moving, u, fixed, L, gain, cost, keep
     return best
 
 
-def tune_ends(fld, poly, paths, d, step, reach, trim, min_length, grid=0.125, ratio=1.0, keep_cover=True):
+def weights(counts):
+    """(gain of a gap cell closed, cost of an overlap cell made): the derivatives of 5 h^2 and o^2 per
+    cell of the layer on the count raster (floors: a layer with no gap or overlap still judges both)."""
+    n_in = max(int(counts.inside.sum()), 1)
+    empty = float(np.sum(counts.inside & (counts.count == 0))) / n_in
+    over = float(np.sum(counts.inside & (counts.count >= 2))) / n_in
+    return 10 * max(empty, 0.002), 2 * max(over, 0.01)
+
+
+def tune_ends(
+    fld, poly, paths, d, step, reach, trim, min_length, grid=0.125, ratio=1.0, keep_cover=True, which=None
+):
     """The paths with their open ends moved (see module doc): each extended along the director by at
     most `reach` or trimmed by at most `trim` (mm), never below half its length nor `min_length` plus
     a raster cell (the simplified path stays above it); closed loops unchanged. `ratio` scales the
     gain of a gap cell closed against the cost of an overlap cell made, and `keep_cover` False lets a
     trim open gaps (together they trace the gap-against-overlap trade-off of the ends,
-    benchmarks/bench_toolpath.py --tradeoff)."""
+    benchmarks/bench_toolpath.py --tradeoff). `which`: the indices of the paths whose ends move (None:
+    every path)."""
     paths = [np.asarray(p, float) for p in paths]
-    open_ = [k for k, p in enumerate(paths) if len(p) >= 2 and math.hypot(*(p[0] - p[-1])) > 0.25 * d]
+    some = range(len(paths)) if which is None else which
+    open_ = [k for k in some if len(paths[k]) >= 2 and math.hypot(*(paths[k][0] - paths[k][-1])) > 0.25 * d]
     if not open_:
         return paths
     counts = _Counts(fld.domain, paths, d, grid)
-    n_in = max(int(counts.inside.sum()), 1)
-    empty = float(np.sum(counts.inside & (counts.count == 0))) / n_in
-    over = float(np.sum(counts.inside & (counts.count >= 2))) / n_in
-    # derivatives of 5 h^2 and o^2 per cell (floors: a layer with no gap or overlap still judges both)
-    gain, cost = 10 * max(empty, 0.002) * ratio, 2 * max(over, 0.01)
+    gain, cost = weights(counts)
+    gain *= ratio
     for side in (1, 0):  # last ends, then first ends (the paths reversed)
         cur = [paths[k] if side else paths[k][::-1] for k in open_]
         ext = extensions(fld, poly, cur, step, reach)

@@ -8,6 +8,7 @@ import numpy as np
 
 from fabkit.lce.slicer import seeding
 from fabkit.lce.slicer.ends import tune_ends
+from fabkit.lce.slicer.fill import gap_lines
 from fabkit.lce.slicer.ordering import join_loops
 from fabkit.lce.slicer.polyline import path_length
 from fabkit.lce.slicer.raster import DistanceRaster, outline_distance
@@ -32,7 +33,8 @@ class Canvas:
         self.ras = DistanceRaster(poly.bounds, cfg.grid * d, cfg.reach * d)
         self.X, self.Y, self.inside, self.db = outline_distance(self.ras, poly, d)
         self.max_length = 2.0 * fld.domain.length
-        self.steer = Steer(self.ras, d, cfg.steer_gain, cfg.steer_max) if cfg.steer_max > 0 else None
+        steer = Steer(self.ras, d, cfg.steer_gain, cfg.steer_max, cfg.steer_squeezed)
+        self.steer = steer if cfg.steer_max > 0 else None
         self.paths = []
 
     def outline(self, p):
@@ -161,9 +163,27 @@ def place_from(fld, cfg, initial_seeds=None, repeat_of=None):
         reach = cfg.end_reach * d
         bound = fld.domain if cfg.end_overhang else canvas.poly
         canvas.paths = tune_ends(fld, bound, canvas.paths, d, cfg.step, reach, reach, cfg.min_length)
+    if cfg.fill_width > 0:
+        canvas.paths = _fill_gaps(fld, canvas, cfg)
     if cfg.ramp > 0:
         return join_loops(canvas.paths, cfg.line_width, cfg.ramp * cfg.line_width), rounds, start
     return canvas.paths, rounds, start
+
+
+def _fill_gaps(fld, canvas, cfg):
+    """The layer with short lines in its gaps (`fill.gap_lines`), their ends placed by the ends pass
+    when `end_reach` > 0."""
+    d = cfg.line_width
+    lines = gap_lines(
+        fld, canvas.poly, canvas.paths, d, cfg.step, cfg.stop, cfg.fill_width, cfg.fill_length * d
+    )
+    paths = canvas.paths + lines
+    if lines and cfg.end_reach > 0:
+        reach = cfg.end_reach * d
+        bound = fld.domain if cfg.end_overhang else canvas.poly
+        new = range(len(canvas.paths), len(paths))
+        paths = tune_ends(fld, bound, paths, d, cfg.step, reach, reach, cfg.fill_length * d, which=new)
+    return paths
 
 
 def _identical(paths, others) -> bool:

@@ -107,12 +107,15 @@ def outline_of(poly, h) -> Outline:
 class Steer:
     """Spacing control: turn each step toward the distance `target` from the nearest accepted path by
     clip(gain (target - D) / target, +-max_turn) away from it, only where the nearest path lies to the
-    side (not ahead) and within the raster's cutoff (`raster`: a DistanceRaster)."""
+    side (not ahead) and within the raster's cutoff (`raster`: a DistanceRaster). With `squeezed`, no
+    turn where the paths on both sides are nearer than 2 target together: anywhere between them the
+    line overlaps both by the same width in all, so a turn there only adds angle error."""
 
     raster: object
     target: float
     gain: float
     max_turn: float
+    squeezed: bool = False
 
 
 @dataclass(frozen=True)
@@ -232,13 +235,19 @@ def halts(halt, p):
 
 
 @njit(cache=True)
-def _steered(SD, x0, y0, h, target, gain, max_turn, near, x, y, dx, dy):
+def _steered(SD, x0, y0, h, target, gain, max_turn, near, squeezed, x, y, dx, dy):
     """The step (dx, dy) from (x, y) turned toward the distance `target` from the nearest accepted path
     (`Steer`): only where that path lies to the side (not ahead) and within the cutoff (`near`)."""
     D = _sample(SD, x0, y0, h, x, y)
     if not D < near:
         return dx, dy
     gx, gy = _gradient(SD, x0, y0, h, x, y)
+    if squeezed and D < target:
+        # the path across: half a target along the gradient the distance is min(D + t/2, D2 - t/2)
+        g = max(math.sqrt(gx * gx + gy * gy), 1e-300)
+        v = _sample(SD, x0, y0, h, x + 0.5 * target * (gx / g), y + 0.5 * target * (gy / g))
+        if v < D + 0.45 * target and D + v + 0.5 * target < 2 * target:
+            return dx, dy
     L = max(math.sqrt(dx * dx + dy * dy), 1e-300)
     ux, uy = dx / L, dy / L
     along = gx * ux + gy * uy
@@ -270,7 +279,7 @@ def _onto_outline(edges, start, ey0, einv, x, y, cx, cy, h):
 @njit(cache=True)
 def _lane(
     out, x, y, tx, ty, h, nmax, N, nj0, ni0, per_mm, edges, start, ey0, einv,
-    steer, SD, sx0, sy0, sh, target, gain, max_turn, near,
+    steer, SD, sx0, sy0, sh, target, gain, max_turn, near, squeezed,
     halt, HD, hx0, hy0, hh, limit, gap, test, d,
 ):
     """Integrate one lane from (x, y) (out[0]) continuing (tx, ty), at most nmax steps; writes the
@@ -287,7 +296,7 @@ def _lane(
         dx = w * (c1 + 2 * c2 + 2 * c3 + c4)
         dy = w * (s1 + 2 * s2 + 2 * s3 + s4)
         if steer:
-            dx, dy = _steered(SD, sx0, sy0, sh, target, gain, max_turn, near, x, y, dx, dy)
+            dx, dy = _steered(SD, sx0, sy0, sh, target, gain, max_turn, near, squeezed, x, y, dx, dy)
         xn, yn = x + dx, y + dy
         out_ = not _inside(edges, start, ey0, einv, xn, yn)
         if out_:  # leaving (or undefined): end on the outline along the Euler direction
@@ -314,7 +323,7 @@ def _lane(
 @njit(cache=True)
 def _lanes(
     buf, ends, closed, k0, P, T, running, h, nmax, N, nj0, ni0, per_mm, edges, start, ey0, einv,
-    steer, SD, sx0, sy0, sh, target, gain, max_turn, near,
+    steer, SD, sx0, sy0, sh, target, gain, max_turn, near, squeezed,
     halt, HD, hx0, hy0, hh, limit, gap, test, d,
 ):
     """Lanes k0, k0 + 1, ... one after the other into buf (lane k ends before buf[ends[k]]) while a
@@ -329,7 +338,7 @@ def _lanes(
             n, closed[k] = _lane(
                 buf[pos:], P[k, 0], P[k, 1], T[k, 0], T[k, 1], h, nmax, N, nj0, ni0, per_mm,
                 edges, start, ey0, einv,
-                steer, SD, sx0, sy0, sh, target, gain, max_turn, near,
+                steer, SD, sx0, sy0, sh, target, gain, max_turn, near, squeezed,
                 halt, HD, hx0, hy0, hh, limit, gap, test, d,
             )
         pos += n
@@ -371,7 +380,7 @@ def trace(field, poly, seeds, step, max_length, steer=None, halt=None, untraced=
         k1 = _lanes(
             buf, ends, closed, k, both, t0, running, step, nmax,
             tab.n, tab.j0, tab.i0, tab.per_mm, ol.edges, ol.start, ol.y0, ol.inv_h,
-            steer is not None, SD, sx0, sy0, sh, st.target, st.gain, st.max_turn, near,
+            steer is not None, SD, sx0, sy0, sh, st.target, st.gain, st.max_turn, near, st.squeezed,
             halt is not None, HD, hx0, hy0, hh, ht.limit, ht.gap, ht.test, ht.d,
         )
         lanes += [buf[(ends[j - 1] if j > k else 0) : ends[j]] for j in range(k, k1)]

@@ -106,7 +106,7 @@ class SliceSettings:
     auto_margin: float = 0.92  # method 'auto': that variant is kept below this share of the best other
     # method 'auto': the picked settings tried again with this steering gain and the gaps this many d
     # wide filled (`tightened`), kept when their objective is lower (() : not tried)
-    auto_tight: tuple = (6.0, 0.6)
+    auto_tight: tuple = (6.0, 0.4)
     gap: float = 0.0  # evenly_spaced: a front line also stops where its two neighbours are < gap * d apart
     workers: int = 3  # processes (this one too) for the independent slices (candidates, layers); 1: here
     end_reach: float = 0.0  # line ends moved by up to this many d to lower the objective (`ends`; 0: off)

@@ -59,7 +59,8 @@ class Settings:
         choices=("auto", "interface", "evenly_spaced"),
         doc="interface: seed along the interfaces; evenly_spaced: grow a Jobard-Lefer front of lines one "
         "spacing apart; auto: slice the first layer (staggered: the first two) each way, keep the lowest "
-        "Vector Slicer objective",
+        "Vector Slicer objective, then try it again with the spacing steered harder and short lines in "
+        "the gaps 0.4 line widths wide or more, kept where the objective is lower",
     )
     test: float = setting(
         0.55, gt=0, hi=1.0, doc="evenly_spaced: a front line stops within test x line width of another"

@@ -1,5 +1,6 @@
 """The slicer's shortcuts change no path: fill lanes halted where their cut ends, the tabulated
-director against the field's own, a staggered layer whose first lines repeat the first
+director against the field's own, a front batch traced a few seeds at a time against the whole
+batch at once, a staggered layer whose first lines repeat the first
 layer's not sliced again, the band count raster against a brute-force count, the front's halt
 test against the full gap distance."""
 
@@ -23,16 +24,35 @@ def _same(a, b) -> bool:
     )
 
 
+def test_a_batch_traced_a_few_seeds_at_a_time_gives_the_paths_of_the_whole_batch(monkeypatch):
+    f = strip("A-", 1.5, 3.0)
+    cfg = dataclasses.replace(slice_settings(0.25, 2, method="evenly_spaced"), workers=1)
+    calls = {"chunked": 0}
+    traced = placement.Canvas.trace
+
+    def counted(self, *a, **k):
+        calls["chunked"] += 1
+        return traced(self, *a, **k)
+
+    monkeypatch.setattr(placement.Canvas, "trace", counted)
+    chunked = slicer.slice_field(f, cfg)
+    n = calls["chunked"]
+    monkeypatch.setattr(placement, "GROW_CHUNK", 10**9)
+    whole = slicer.slice_field(f, cfg)
+    assert _same(chunked, whole) and sum(map(len, whole.layers)) > 20
+    assert n > calls["chunked"] - n  # more, smaller batches
+
+
 def test_fill_lanes_halted_at_their_cut_give_the_paths_traced_to_the_end(monkeypatch):
     f = strip("S+", 1.5, 3.0)
     cfg = dataclasses.replace(slice_settings(0.25, 2, method="interface"), workers=1)
     traced, points = placement.Canvas.trace, {True: 0, False: 0}
 
-    def fill(self, seeds, halt=None, untraced=None, to_the_end=False):
+    def fill(self, seeds, halt=None, untraced=None, steer=None, to_the_end=False):
         # the fill rounds are the only callers that pass `untraced`
         if untraced is None:
-            return traced(self, seeds, halt, untraced)
-        out = traced(self, seeds, None if to_the_end else halt, untraced)
+            return traced(self, seeds, halt, untraced, steer)
+        out = traced(self, seeds, None if to_the_end else halt, untraced, steer)
         points[to_the_end] += sum(map(len, out[0]))
         return out
 

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import copy
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -14,6 +16,8 @@ from fabkit.lce.slicer.polyline import path_length
 from fabkit.lce.slicer.raster import DistanceRaster, outline_distance
 from fabkit.lce.slicer.tracing import Halt, Steer, inside, trace
 from fabkit.parameters import ParameterError
+
+GROW_CHUNK = 4  # seeds traced at a time by Canvas.grow
 
 
 class Canvas:
@@ -61,13 +65,15 @@ class Canvas:
         d2 = np.where(v < d1 + 0.5 * d - 0.05 * d, v + 0.5 * d, np.inf)
         return np.minimum(d1, cfg.test * d + d1 + d2 - cfg.gap * d)
 
-    def halt(self, limit):
-        """The rule that ends a front lane where near(p) < limit (tracing.Halt)."""
+    def halt(self, limit, ras=None):
+        """The rule that ends a front lane where near(p) < limit (tracing.Halt), on the raster `ras`
+        (default: the live one)."""
         cfg = self.cfg
-        return Halt(self.ras, limit, cfg.gap, cfg.test, cfg.line_width)
+        return Halt(self.ras if ras is None else ras, limit, cfg.gap, cfg.test, cfg.line_width)
 
-    def trace(self, seeds, halt=None, untraced=None):
-        return trace(self.fld, self.poly, seeds, self.cfg.step, self.max_length, self.steer, halt, untraced)
+    def trace(self, seeds, halt=None, untraced=None, steer=None):
+        steer = self.steer if steer is None else steer
+        return trace(self.fld, self.poly, seeds, self.cfg.step, self.max_length, steer, halt, untraced)
 
     def keep(self, run):
         self.ras.stamp(run)
@@ -84,25 +90,36 @@ class Canvas:
         return new
 
     def grow(self, seeds, free, limit):
-        """Trace the seeds inside the outline at least `free` line widths from everything in one
-        batch, each lane halted within `limit` of an accepted path; accept them in order (each cut
-        at `limit` against those before it). Returns the accepted paths."""
+        """Trace the seeds inside the outline at least `free` line widths from everything as one
+        batch, each lane halted within `limit` of an accepted path (as the paths stand before the
+        batch); accept them in order (each cut at `limit` against those before it). Returns the
+        accepted paths. The batch is traced `GROW_CHUNK` seeds at a time against a copy of the raster
+        taken before it: the same lanes, but a seed whose place a line of the batch has taken by its
+        turn (most of a front's seeds beside one line) is never traced."""
         d = self.cfg.line_width
         seeds = seeds[inside(self.poly, seeds)] if len(seeds) else seeds
         if len(seeds) == 0:
             return []
         seeds = seeds[self.free(seeds) >= free * d]
-        traces, idx = self.trace(seeds, self.halt(limit))
+        ras, steer = self.ras, self.steer
+        if len(seeds) > GROW_CHUNK:
+            ras = copy.copy(self.ras)
+            ras.d = self.ras.d.copy()
+            steer = replace(steer, raster=ras) if steer is not None else None
         new = []
-        for pth, i0 in zip(traces, idx):
-            if len(pth) < 2:
-                continue
-            if self.ras.sample(pth[i0 : i0 + 1])[0] < free * d:  # a line of this batch took the place
-                continue
-            run = cut(pth, i0, self.near(pth), limit)
-            if self.long_enough(run):
-                self.keep(run)
-                new.append(run)
+        for k in range(0, len(seeds), GROW_CHUNK):
+            chunk = seeds[k : k + GROW_CHUNK]
+            chunk = chunk[self.ras.sample(chunk) >= free * d]  # a line of this batch took the place
+            traces, idx = self.trace(chunk, self.halt(limit, ras), steer=steer)
+            for pth, i0 in zip(traces, idx):
+                if len(pth) < 2:
+                    continue
+                if self.ras.sample(pth[i0 : i0 + 1])[0] < free * d:
+                    continue
+                run = cut(pth, i0, self.near(pth), limit)
+                if self.long_enough(run):
+                    self.keep(run)
+                    new.append(run)
         return new
 
 

@@ -56,26 +56,13 @@ class DistanceRaster:
         p = np.asarray(p, float)
         return _sample_all(self.d, self.x0, self.y0, self.h, p[:, 0], p[:, 1])
 
-    def sample_xy(self, x, y):
-        """Bilinear interpolation at the points (x, y)."""
-        x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
-        return _sample_all(self.d, self.x0, self.y0, self.h, x.ravel(), y.ravel()).reshape(x.shape)
-
-    def gradient(self, p):
-        """Central-difference gradient of the bilinear distance at p."""
-        return self.sample_with_gradient(p)[1]
-
     def sample_with_gradient(self, p):
-        """(sample(p), gradient(p))."""
-        D, gx, gy = self.sample_with_gradient_xy(p[:, 0], p[:, 1])
-        return D, np.column_stack([gx, gy])
-
-    def sample_with_gradient_xy(self, x, y):
-        """(sample, gradient x, gradient y) at the points (x, y), central differences of the
-        bilinear distance over half a cell."""
-        x, y = np.asarray(x, float).ravel(), np.asarray(y, float).ravel()
-        args = (self.d, self.x0, self.y0, self.h, x, y)
-        return _sample_all(*args), *_gradient_all(*args)
+        """(sample(p), gradient(p)): the gradient by central differences of the bilinear distance over
+        half a cell."""
+        p = np.asarray(p, float)
+        args = (self.d, self.x0, self.y0, self.h, p[:, 0].copy(), p[:, 1].copy())
+        gx, gy = _gradient_all(*args)
+        return _sample_all(*args), np.column_stack([gx, gy])
 
     def stamp(self, path):
         """Lower the distances by those to the polyline (resampled every half cell: the distance to the

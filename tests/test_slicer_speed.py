@@ -1,7 +1,8 @@
 """The slicer's shortcuts change no path: fill lanes halted where their cut ends, the tabulated
 director against the field's own, a front batch traced a few seeds at a time against the whole
 batch at once, a staggered layer whose first lines repeat the first
-layer's not sliced again, the band count raster against a brute-force count, the front's halt
+layer's not sliced again, the band count raster against a brute-force count (and one path's cells
+counted in a window), the front's halt
 test against the full gap distance."""
 
 from __future__ import annotations
@@ -122,6 +123,10 @@ def test_band_counts_mark_the_cells_within_half_a_width_of_the_resampled_points(
             assert np.array_equal(count, want) and count.max() >= 3  # paths cross
             X, Y = np.meshgrid(xc, yc)
             assert np.array_equal(inside, shapely.contains_xy(dom, X, Y))
+            for p in paths:  # one path's cells, counted in a window round it, as on the whole raster
+                i, j = pq.band_cells(p, *dom.bounds[:2], h, 0.5 * d, count.shape)
+                one = pq.band_counts(dom, [p], d, grid)[0]
+                assert len(i) > 0 and np.array_equal(np.column_stack([i, j]), np.argwhere(one))
 
 
 def test_the_front_halt_test_is_the_gap_distance_below_the_limit():

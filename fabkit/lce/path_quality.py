@@ -62,26 +62,46 @@ def band_counts(domain, paths, line_width, grid=0.125):
     inside = _inside_cells(domain, x0, y0, h, nx, ny)
     count = np.zeros((ny, nx), np.int32)
     last = np.full((ny, nx), -1)  # last path that marked each cell: counts distinct paths without sorting
-    m = int(math.ceil(r / h)) + 1
-    oi, oj = np.mgrid[-m : m + 1, -m : m + 1]
-    disc = np.hypot(oi, oj) <= r / h + 0.75  # farther offsets can never be within r
-    # offsets within r of every point of the centre cell (a margin far above rounding): marked untested
-    sure = np.hypot(np.abs(oi) + 0.5, np.abs(oj) + 0.5) <= r / h - 0.01
-    ring = disc & ~sure
+    offsets = _offsets(r, h)
     for k, p in enumerate(paths):
-        p = np.asarray(p, float)
-        _count_path(count, last, k, p, 0.5 * h, x0, y0, h, r, oi[sure], oj[sure], oi[ring], oj[ring])
+        _count_path(count, last, k, np.asarray(p, float), 0.5 * h, x0, y0, h, r, *offsets, 0, 0)
     return count, inside, h * h
 
 
+def band_cells(path, x0, y0, h, r, shape):
+    """(rows, columns) of the cells of the raster (origin x0, y0, cell h, `shape`) within r of the
+    path, by the rule of band_counts, each once, in raster order."""
+    p = np.asarray(path, float)
+    ny, nx = shape
+    lo = np.floor((p.min(axis=0) - r - (x0, y0)) / h).astype(int) - 1
+    hi = np.ceil((p.max(axis=0) + r - (x0, y0)) / h).astype(int) + 1
+    j0, i0, j1, i1 = max(lo[0], 0), max(lo[1], 0), min(hi[0], nx), min(hi[1], ny)
+    count = np.zeros((max(i1 - i0, 0), max(j1 - j0, 0)), np.int32)  # a window round the path
+    _count_path(count, np.full(count.shape, -1), 0, p, 0.5 * h, x0, y0, h, r, *_offsets(r, h), i0, j0)
+    ii, jj = np.nonzero(count)
+    return ii + i0, jj + j0
+
+
+def _offsets(r, h):
+    """Cell offsets (rows si, columns sj) within r of every point of the centre cell (a margin far
+    above rounding: marked untested) and (ri, rj) that may be within r of a point in it."""
+    m = int(math.ceil(r / h)) + 1
+    oi, oj = np.mgrid[-m : m + 1, -m : m + 1]
+    disc = np.hypot(oi, oj) <= r / h + 0.75  # farther offsets can never be within r
+    sure = np.hypot(np.abs(oi) + 0.5, np.abs(oj) + 0.5) <= r / h - 0.01
+    ring = disc & ~sure
+    return oi[sure], oj[sure], oi[ring], oj[ring]
+
+
 @njit(cache=True)
-def _count_path(count, last, k, p, ds, x0, y0, h, r, si, sj, ri, rj):
+def _count_path(count, last, k, p, ds, x0, y0, h, r, si, sj, ri, rj, i0, j0):
     """Count path k once in every cell within r of one of its points: the polyline p resampled no
-    more than ds apart (as polyline.resample does it, point by point)."""
+    more than ds apart (as polyline.resample does it, point by point). count and last hold the cells
+    from row i0 and column j0 of the raster on."""
     cell = (-1, -1)
     if len(p) < 2:
         for n in range(len(p)):
-            cell = _count_point(count, last, k, p[n, 0], p[n, 1], cell, x0, y0, h, r, si, sj, ri, rj)
+            cell = _count_point(count, last, k, p[n, 0], p[n, 1], cell, x0, y0, h, r, si, sj, ri, rj, i0, j0)
         return
     for n in range(len(p) - 1):
         dx, dy = p[n + 1, 0] - p[n, 0], p[n + 1, 1] - p[n, 1]
@@ -89,12 +109,12 @@ def _count_path(count, last, k, p, ds, x0, y0, h, r, si, sj, ri, rj):
         for j in range(m):
             t = j / m
             x, y = p[n, 0] + dx * t, p[n, 1] + dy * t
-            cell = _count_point(count, last, k, x, y, cell, x0, y0, h, r, si, sj, ri, rj)
-    _count_point(count, last, k, p[-1, 0], p[-1, 1], cell, x0, y0, h, r, si, sj, ri, rj)
+            cell = _count_point(count, last, k, x, y, cell, x0, y0, h, r, si, sj, ri, rj, i0, j0)
+    _count_point(count, last, k, p[-1, 0], p[-1, 1], cell, x0, y0, h, r, si, sj, ri, rj, i0, j0)
 
 
 @njit(cache=True)
-def _count_point(count, last, k, x, y, prev, x0, y0, h, r, si, sj, ri, rj):
+def _count_point(count, last, k, x, y, prev, x0, y0, h, r, si, sj, ri, rj, i0, j0):
     """Mark path k in the cells within r of (x, y): those at the offsets (si, sj) from its cell
     untested (only when the cell differs from `prev`, the last point's), those at (ri, rj) where the
     cell centre is within r. Returns the point's cell."""
@@ -103,7 +123,7 @@ def _count_point(count, last, k, x, y, prev, x0, y0, h, r, si, sj, ri, rj):
     cj = int(math.floor((x - x0) / h))
     if (ci, cj) != prev:
         for o in range(len(si)):
-            i, j = ci + si[o], cj + sj[o]
+            i, j = ci + si[o] - i0, cj + sj[o] - j0
             if 0 <= i < ny and 0 <= j < nx and last[i, j] != k:
                 count[i, j] += 1
                 last[i, j] = k
@@ -111,14 +131,14 @@ def _count_point(count, last, k, x, y, prev, x0, y0, h, r, si, sj, ri, rj):
     lo2, hi2 = (r * (1 - 1e-9)) ** 2, (r * (1 + 1e-9)) ** 2
     for o in range(len(ri)):
         i, j = ci + ri[o], cj + rj[o]
-        if i < 0 or i >= ny or j < 0 or j >= nx or last[i, j] == k:
+        if i < i0 or i >= i0 + ny or j < j0 or j >= j0 + nx or last[i - i0, j - j0] == k:
             continue
         dx, dy = x0 + (j + 0.5) * h - x, y0 + (i + 0.5) * h - y
         d2 = dx * dx + dy * dy
         if d2 > hi2 or (d2 >= lo2 and math.hypot(dx, dy) > r):
             continue
-        count[i, j] += 1
-        last[i, j] = k
+        count[i - i0, j - j0] += 1
+        last[i - i0, j - j0] = k
     return ci, cj
 
 

@@ -11,12 +11,10 @@ placed by the ends pass.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from fabkit.lce.slicer.ends import _Counts, weights
-from fabkit.lce.slicer.polyline import path_length, resample
+from fabkit.lce.slicer.polyline import path_length
 from fabkit.lce.slicer.raster import DistanceRaster
 from fabkit.lce.slicer.tracing import Halt, inside, trace
 
@@ -26,6 +24,7 @@ def gap_lines(fld, poly, paths, d, step, stop, width, min_length, grid=0.125):
     traced inside the polygon `poly` (the inset outline). Returns a list of (n, 2) arrays."""
     from scipy.ndimage import distance_transform_edt
 
+    from fabkit.lce.path_quality import band_cells  # path_quality imports the slicer package
     from fabkit.lce.slicer.placement import cut  # placement calls this module
     from fabkit.lce.slicer.seeding import _maxima
 
@@ -56,7 +55,7 @@ def gap_lines(fld, poly, paths, d, step, stop, width, min_length, grid=0.125):
         run = cut(pth, i0, dist, limit)
         if run is None or path_length(run) < min_length:
             continue
-        i, j = band_cells(run, counts, d)
+        i, j = band_cells(run, counts.x0, counts.y0, counts.h, counts.r, counts.count.shape)
         ok = counts.inside[i, j]
         new = int(np.sum(ok & (counts.count[i, j] == 0)))
         over = int(np.sum(ok)) - new
@@ -81,19 +80,3 @@ def centred(ras, seeds, h):
         drop = np.maximum(f0 - np.minimum(fm, fp), 1e-12)  # flat (beyond the cutoff): no move
         out[:, axis] += h * np.clip(0.5 * (fp - fm) / drop, -1.0, 1.0)
     return out
-
-
-def band_cells(path, counts, d):
-    """(rows, columns) of the count raster's cells within d/2 of the path resampled every half cell
-    (the rule of the count raster), each once."""
-    h, r = counts.h, 0.5 * d
-    q = resample(np.asarray(path, float), 0.5 * h)
-    m = int(math.ceil(r / h)) + 1
-    oi, oj = (o.ravel() for o in np.mgrid[-m : m + 1, -m : m + 1])
-    ci = np.floor((q[:, 1] - counts.y0) / h).astype(int)[:, None] + oi
-    cj = np.floor((q[:, 0] - counts.x0) / h).astype(int)[:, None] + oj
-    ny, nx = counts.count.shape
-    near = np.hypot(counts.x0 + (cj + 0.5) * h - q[:, :1], counts.y0 + (ci + 0.5) * h - q[:, 1:]) <= r
-    ok = near & (ci >= 0) & (ci < ny) & (cj >= 0) & (cj < nx)
-    flat = np.unique(ci[ok] * nx + cj[ok])
-    return flat // nx, flat % nx

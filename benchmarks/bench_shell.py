@@ -454,34 +454,54 @@ MESHES = (1.2, 1.0, 0.8, 0.6, 0.5)  # simulate.mesh_size of the convergence rows
 def holding_mesh(quick):
     """The shipped gripper recipe's holding test (director + simulate, as `fabkit run` does it) at meshes
     from coarse to fine: what it holds and whether that has converged."""
+    print(f"\n## Holding test of recipes/{GRIPPER_RECIPE.name} against the mesh (simulate.mesh_size)")
+    _recipe_rows(
+        "mesh mm", [(f"{h:g}", [f"simulate.mesh_size={h}"]) for h in (MESHES[:2] if quick else MESHES)]
+    )
+
+
+BALLS = (5.0, 3.0, 2.0)  # ball radii (mm) of --only holding_balls; 5 is the recipe's
+
+
+def holding_balls(quick):
+    """The shipped gripper recipe's holding test with smaller balls, each just under the sheet as the
+    recipe's is, pulled up to 3 mm in the recipe's 0.125 mm steps (the 5 mm row is the recipe's run)."""
+    print(f"\n## Holding test of recipes/{GRIPPER_RECIPE.name} against the ball radius")
+    ramp = ["simulate.ramp.distance=3.0", "simulate.ramp.steps=24"]
+    rows = [(f"{R:g}", [f"simulate.obstacles.sphere=[0, 0, {-(R + 0.25)}, {R}]", *ramp]) for R in BALLS]
+    _recipe_rows("ball R mm", rows[:1] if quick else rows)
+
+
+def _recipe_rows(label: str, rows) -> None:
+    """One row per (name, overrides) of the shipped gripper recipe run with those overrides."""
     import json
     import tempfile
 
     from fabkit import api
 
-    print(f"\n## Holding test of recipes/{GRIPPER_RECIPE.name} against the mesh (simulate.mesh_size)")
-    head = ("mesh mm", "triangles", "newton", "energy", "ramp", "peak mm", "held g", "x own wt", "object")
+    head = (label, "triangles", "newton", "energy", "ramp", "peak mm", "held g", "x own wt", "object")
     head += ("wrap deg", "press N", "wall s")
     print(" ".join(f"{x:>9s}" for x in head))
-    for h in MESHES[:2] if quick else MESHES:
+    for name, overrides in rows:
         with tempfile.TemporaryDirectory() as tmp:
             t0 = time.perf_counter()
-            mesh = [f"simulate.mesh_size={h}"]
-            api.run(GRIPPER_RECIPE, out=tmp, only=["director", "simulate"], overrides=mesh, quiet=True)
+            api.run(GRIPPER_RECIPE, out=tmp, only=["director", "simulate"], overrides=overrides, quiet=True)
             wall = time.perf_counter() - t0
             sim = json.loads((Path(tmp) / "lce_gripper" / "summary.json").read_text())["simulate"]
         hw, lc = sim.get("held_weight", {}), sim.get("load_curve", {})
-        row = (f"{h:g}", str(sim["triangles"]), str(sim["newton_iterations"]), f"{sim['energy']:.4f}")
+        row = (name, str(sim["triangles"]), str(sim["newton_iterations"]), f"{sim['energy']:.4f}")
         if not hw:  # the actuated shape did not converge: no ramp
             print(" ".join(f"{x:>9s}" for x in row) + f"  {lc.get('skipped', sim['message'])}")
             continue
+        wrap = "none" if hw["wrap_deg"] is None else f"{hw['wrap_deg']:.1f}"
         row += (str(lc["states"]), f"{lc['peak_displacement']:.3f}", f"{hw['held_grams']:.3f}")
-        row += (f"{hw['ratio']:.2f}", "held" if hw.get("object_held") else "dropped", f"{hw['wrap_deg']:.1f}")
-        row += (f"{hw['pressing_force']:.4f}",)
+        row += (f"{hw['ratio']:.2f}", "held" if hw.get("object_held") else "dropped", wrap)
+        row += ("none" if hw["pressing_force"] is None else f"{hw['pressing_force']:.4f}",)
         print(" ".join(f"{x:>9s}" for x in (*row, f"{wall:.1f}")), flush=True)
     print(
         "(ramp: load states until the force fell below simulate.ramp.stop_below of its peak; peak mm: where"
-        " the force peaked; held g: the peak force as a weight; object: the recipe's ball at its density)"
+        " the force peaked; held g: the peak force as a weight; object: the recipe's ball at its density;"
+        " wrap none: the ball never touched)"
     )
 
 
@@ -564,12 +584,13 @@ def main(argv=None):
             "resting",
             "holding",
             "holding_mesh",
+            "holding_balls",
         ),
     )
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
     parts = (speed, contact, press, cones, strips, thickness, convergence, gradient, tensile_classes)
-    parts += (buckling, resting, holding, holding_mesh)
+    parts += (buckling, resting, holding, holding_mesh, holding_balls)
     for part in parts:
         if a.only in (None, part.__name__):
             part(a.quick)

@@ -3,7 +3,8 @@ on the S+, S-, A+, A- strips, the shipped gripper and an imported radial disk, w
 goes: the director tabulated for the streamline kernel (once per field), the tracing (the compiled
 RK4 lanes with their steering, outline and halt tests, and the bookkeeping around them), stamping
 accepted paths into the distance raster, the outline distance raster, the farthest-point seed
-search, and everything else (cutting, the line-end pass, method choice, simplification, ordering).
+search, and everything else (cutting, the line-end pass, method choice, simplification, ordering),
+and a hash of the paths (`paths_hash`: a speed change that keeps the paths keeps it).
 Each case is sliced twice: in one process (wall, CPU and the breakdown) and with the independent
 slices in `--workers` processes, this one too (the default SliceSettings.workers: wall, and CPU of
 all processes; the breakdown would be of one process only, so it is not shown; forked even when the
@@ -22,6 +23,8 @@ import resource
 import sys
 import time
 from pathlib import Path
+
+import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
@@ -83,13 +86,26 @@ def timed_slice(fld, workers=1):
     slicer_workers.free_cores = lambda: float(slicer_workers.cores())  # fork even on a busy machine
     try:
         t, c = time.perf_counter(), _cpu()
-        slicer.slice_field(fld, cfg)
+        tp = slicer.slice_field(fld, cfg)
         wall, cpu = time.perf_counter() - t, _cpu() - c
     finally:
         for (_, owner, name), fn in zip(WRAPPED, saved):
             setattr(owner, name, fn)
         slicer_workers.free_cores = free
-    return wall, cpu, clock.spent
+    return wall, cpu, clock.spent, paths_hash(tp)
+
+
+def paths_hash(tp) -> str:
+    """The first 12 hex digits of the SHA-1 of every layer's path coordinates (float64 bytes): a
+    change that should leave the paths alone must leave this alone."""
+    import hashlib
+
+    h = hashlib.sha1()
+    for layer in tp.layers:
+        for p in layer:
+            h.update(np.ascontiguousarray(p, float).tobytes())
+        h.update(b"|")
+    return h.hexdigest()[:12]
 
 
 def cases():
@@ -112,18 +128,19 @@ def main(selected=(), workers=3):
     print(f"wall, cpu: one process; wall {workers}p, cpu {workers}p: {workers} processes (cpu of all)")
     head = ("case", "wall", "cpu", f"wall {workers}p", f"cpu {workers}p", "target")
     head += ("director", "tracing", "stamp", "outline", "seeds", "other")
-    print(f"{head[0]:<12}" + "".join(f"{h:>9}" for h in head[1:]))
+    print(f"{head[0]:<12}" + "".join(f"{h:>9}" for h in head[1:]) + "  paths sha1")
     for name, make in cases():
         if selected and name not in selected:
             continue
         fld = make()
-        wall, cpu, s = timed_slice(fld)
+        wall, cpu, s, digest = timed_slice(fld)
         wall_n, cpu_n = timed_slice(fld, workers)[:2] if workers > 1 else (float("nan"), float("nan"))
         parts = [s.get(k, 0.0) for k in ("director", "trace", "stamp", "outline", "seeds")]
         parts.append(wall - sum(parts))
         target = f"{TARGET[name]:.1f}" if name in TARGET else "-"
         row = "".join(f"{v / LAYERS:9.2f}" for v in (wall, cpu, wall_n, cpu_n))
-        print(f"{name:<12}{row}{target:>9}" + "".join(f"{p / LAYERS:9.2f}" for p in parts), flush=True)
+        parts_row = "".join(f"{p / LAYERS:9.2f}" for p in parts)
+        print(f"{name:<12}{row}{target:>9}{parts_row}  {digest}", flush=True)
 
 
 if __name__ == "__main__":

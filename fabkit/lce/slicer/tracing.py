@@ -58,13 +58,13 @@ _TABLES: dict = {}  # the last few tables, by field angle: every slice of a fiel
 
 def director_table(fld, step) -> DirectorTable:
     """The field's director table with nodes half an RK step apart (built once per field and step)."""
-    key = (id(fld.angle), fld.domain.wkb, step)
+    key = (id(fld.angle), id(fld.domain), step)  # held below, so the ids are not reused meanwhile
     hit = _TABLES.get(key)
-    if hit is None or hit[0] is not fld.angle:
+    if hit is None or hit[0] is not fld.angle or hit[1] is not fld.domain:
         if len(_TABLES) >= 3:
             del _TABLES[next(iter(_TABLES))]
-        hit = _TABLES[key] = (fld.angle, DirectorTable(fld, 0.5 * step, 2 * step))
-    return hit[1]
+        hit = _TABLES[key] = (fld.angle, fld.domain, DirectorTable(fld, 0.5 * step, 2 * step))
+    return hit[2]
 
 
 class Outline:

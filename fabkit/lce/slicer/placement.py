@@ -14,7 +14,7 @@ from fabkit.lce.slicer.fill import gap_lines
 from fabkit.lce.slicer.ordering import join_loops
 from fabkit.lce.slicer.polyline import path_length
 from fabkit.lce.slicer.raster import DistanceRaster, outline_distance
-from fabkit.lce.slicer.tracing import Halt, Steer, inside, trace
+from fabkit.lce.slicer.tracing import Halt, Steer, inside, near, trace
 from fabkit.parameters import ParameterError
 
 GROW_CHUNK = 4  # seeds traced at a time by Canvas.grow
@@ -54,16 +54,8 @@ class Canvas:
         """Distance from p to the nearest accepted path, lowered where the space between the paths on
         both sides of p (the nearest one and the one across p from it) is narrower than `gap` line
         widths: min(D1, test d + D1 + D2 - gap d), so a front line ends where either is reached."""
-        d1 = self.ras.sample(p)
         cfg = self.cfg
-        if cfg.gap <= 0:
-            return d1
-        d = cfg.line_width
-        _, g = self.ras.sample_with_gradient(p)
-        u = g / np.maximum(np.hypot(g[:, 0], g[:, 1]), 1e-300)[:, None]
-        v = self.ras.sample(p + 0.5 * d * u)  # min(D1 + d/2, D2 - d/2) in the gap across p
-        d2 = np.where(v < d1 + 0.5 * d - 0.05 * d, v + 0.5 * d, np.inf)
-        return np.minimum(d1, cfg.test * d + d1 + d2 - cfg.gap * d)
+        return near(self.ras, cfg.gap, cfg.test, cfg.line_width, p)
 
     def halt(self, limit, ras=None):
         """The rule that ends a front lane where near(p) < limit (tracing.Halt), on the raster `ras`

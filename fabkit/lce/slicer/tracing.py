@@ -203,20 +203,40 @@ def _inside(edges, start, ey0, inv_h, x, y):
 
 
 @njit(cache=True)
+def _near(HD, hx0, hy0, hh, gap, test, d, x, y):
+    """placement.Canvas.near at (x, y): the distance D1 to the nearest path, lowered to
+    test d + D1 + D2 - gap d where the path across the point (D2 away) makes the space narrow."""
+    d1 = _sample(HD, hx0, hy0, hh, x, y)
+    if gap <= 0:
+        return d1
+    gx, gy = _gradient(HD, hx0, hy0, hh, x, y)
+    g = max(math.hypot(gx, gy), 1e-300)
+    v = _sample(HD, hx0, hy0, hh, x + 0.5 * d * (gx / g), y + 0.5 * d * (gy / g))
+    # min(D1 + d/2, D2 - d/2) in the gap across the point: v + d/2 is D2 where v is below D1 + d/2
+    if not v < d1 + 0.5 * d - 0.05 * d:
+        return d1
+    return min(d1, test * d + d1 + (v + 0.5 * d) - gap * d)
+
+
+@njit(cache=True)
+def _near_all(HD, hx0, hy0, hh, gap, test, d, p):
+    out = np.empty(len(p))
+    for k in range(len(p)):
+        out[k] = _near(HD, hx0, hy0, hh, gap, test, d, p[k, 0], p[k, 1])
+    return out
+
+
+@njit(cache=True)
 def _halted(HD, hx0, hy0, hh, limit, gap, test, d, x, y):
-    """The Halt rule at (x, y): the gap term evaluated only where it can decide (below `limit` the
-    nearest path decides alone; from limit + (gap - test - 1/2) d on the gap term cannot come below
-    `limit`, since the space across the point is at least d/2; NaN never halts)."""
+    """The Halt rule at (x, y), `_near` < limit, its gap term evaluated only where it can decide (below
+    `limit` the nearest path decides alone; from limit + (gap - test - 1/2) d on the gap term cannot
+    come below `limit`, since the space across the point is at least d/2; NaN never halts)."""
     d1 = _sample(HD, hx0, hy0, hh, x, y)
     if d1 < limit:
         return True
     if gap <= 0 or d1 >= limit + (gap - test - 0.5) * d + 1e-9 * d:
         return False
-    gx, gy = _gradient(HD, hx0, hy0, hh, x, y)
-    g = max(math.sqrt(gx * gx + gy * gy), 1e-300)
-    v = _sample(HD, hx0, hy0, hh, x + 0.5 * d * (gx / g), y + 0.5 * d * (gy / g))
-    # min(D1 + d/2, D2 - d/2) in the gap across the point: v + d/2 is D2 where v is below D1 + d/2
-    return v < d1 + 0.5 * d - 0.05 * d and test * d + d1 + (v + 0.5 * d) - gap * d < limit
+    return _near(HD, hx0, hy0, hh, gap, test, d, x, y) < limit
 
 
 @njit(cache=True)
@@ -225,6 +245,12 @@ def _halted_all(HD, hx0, hy0, hh, limit, gap, test, d, p):
     for k in range(len(p)):
         out[k] = _halted(HD, hx0, hy0, hh, limit, gap, test, d, p[k, 0], p[k, 1])
     return out
+
+
+def near(raster, gap, test, d, p):
+    """`_near` at the points p (n, 2) on the distance raster `raster`."""
+    HD, hx0, hy0, hh = _raster_args(raster)
+    return _near_all(HD, hx0, hy0, hh, gap, test, d, np.ascontiguousarray(p, float))
 
 
 def halts(halt, p):

@@ -37,24 +37,93 @@ class _Counts:
         self.r = 0.5 * d
 
 
-def extensions(fld, poly, paths, step, reach):
+def extensions(fld, poly, paths, step, reach, slide=0.0, clear=0.0):
     """For every path, the streamline traced on from its last point along its own direction (at most
-    `reach` long, inside `poly`): a list of (n, 2) arrays starting at the end (n = 1: none)."""
+    `reach` long, inside `poly`), continued along the outline of `poly` where it meets it while the
+    director stays within `slide` rad of the outline and no other path is within `clear` (`_slide`;
+    0: never): a list of (n, 2) arrays starting at the end (n = 1: none)."""
     if not paths:
         return []
     ends = np.array([p[-1] for p in paths])
     tang = np.array([p[-1] - p[max(len(p) - 3, 0)] for p in paths])
     pth, idx = trace(fld, poly, ends, step, reach)
     n0 = fld.director(ends[:, 0], ends[:, 1])
+    rings = _rings(poly) if slide > 0 else []
+    others = _Points(paths, step) if rings else None
     out = []
     for q, i, n, t in zip(pth, idx, n0, tang):
         if len(q) < 2:
-            out.append(np.asarray(q[:1], float))
-            continue
-        q = q[i:] if float(n @ t) >= 0 else q[: i + 1][::-1]
-        s = arc_lengths(q)
-        out.append(np.concatenate([q[s < reach], points_at(q, s, [reach])]) if s[-1] > reach else q)
+            q = np.asarray(ends[len(out)][None], float)
+        else:
+            q = q[i:] if float(n @ t) >= 0 else q[: i + 1][::-1]
+            s = arc_lengths(q)
+            q = np.concatenate([q[s < reach], points_at(q, s, [reach])]) if s[-1] > reach else q
+        if rings:
+            t = q[-1] - q[max(len(q) - 3, 0)] if len(q) > 1 else t
+            run = _slide(fld, rings, q, t, step, reach - path_length(q), math.cos(slide))
+            q = np.concatenate([q, run[: others.first_near(run, len(out), clear)]])
+        out.append(q)
     return out
+
+
+class _Points:
+    """The points of a list of paths (`step` apart at most) in a k-d tree, labelled by path."""
+
+    def __init__(self, paths, step):
+        from scipy.spatial import cKDTree
+
+        from fabkit.lce.slicer.polyline import resample
+
+        pts = [resample(p, step) if len(p) > 1 else p for p in paths]
+        self.label = np.concatenate([np.full(len(q), k) for k, q in enumerate(pts)])
+        self.tree = cKDTree(np.vstack(pts))
+
+    def first_near(self, q, own, r):
+        """Index of the first point of q within r of a path other than `own`; len(q) when none is."""
+        if len(q) == 0 or r <= 0:
+            return len(q)
+        for k, hits in enumerate(self.tree.query_ball_point(q, r)):
+            if np.any(self.label[hits] != own):
+                return k
+        return len(q)
+
+
+def _rings(poly):
+    """The outline rings of a (multi)polygon, as shapely LinearRings."""
+    import shapely
+
+    return [r for g in shapely.get_parts(poly) for r in [g.exterior, *g.interiors]]
+
+
+def _slide(fld, rings, q, t, step, room, cos_max):
+    """The points that continue the extension q along the ring it ends on (within a step of it), the
+    way t points,
+    `step` apart for up to `room`, while the director stays within acos(cos_max) of the ring: where a
+    streamline meets the outline at a grazing angle (a director turning along the outline) the line
+    then runs on beside the outline instead of leaving the wedge between them empty, and its band
+    stays inside the outline."""
+    import shapely
+
+    n = int(room / step)
+    end = shapely.Point(q[-1])
+    gap = [r.distance(end) for r in rings]
+    ring = rings[int(np.argmin(gap))]
+    if n < 1 or min(gap) > step:
+        return np.zeros((0, 2))
+    s0, total = ring.project(end), ring.length
+    sign = 1.0
+    ahead = np.asarray(ring.interpolate((s0 + step) % total).coords[0]) - q[-1]
+    if float(ahead @ t) < 0:
+        sign = -1.0
+    s = (s0 + sign * step * np.arange(n + 1)) % total
+    pts = shapely.get_coordinates(shapely.line_interpolate_point(ring, s))
+    seg = np.diff(pts, axis=0)
+    length = np.maximum(np.hypot(seg[:, 0], seg[:, 1]), 1e-300)
+    mid = 0.5 * (pts[1:] + pts[:-1])
+    dr = fld.director(mid[:, 0], mid[:, 1])
+    ok = np.abs(np.sum(dr * seg, axis=1)) / length >= cos_max
+    m = int(np.argmin(ok)) if not ok.all() else len(ok)
+    return pts[1 : m + 1]
 
 
 def _fixed_points(c, s, lo, n, moving, ds, r):
@@ -172,7 +241,19 @@ def weights(counts):
 
 
 def tune_ends(
-    fld, poly, paths, d, step, reach, trim, min_length, grid=0.125, ratio=1.0, keep_cover=True, which=None
+    fld,
+    poly,
+    paths,
+    d,
+    step,
+    reach,
+    trim,
+    min_length,
+    grid=0.125,
+    ratio=1.0,
+    keep_cover=True,
+    which=None,
+    slide=(),
 ):
     """The paths with their open ends moved (see module doc): each extended along the director by at
     most `reach` or trimmed by at most `trim` (mm), never below half its length nor `min_length` plus
@@ -180,7 +261,9 @@ def tune_ends(
     gain of a gap cell closed against the cost of an overlap cell made, and `keep_cover` False lets a
     trim open gaps (together they trace the gap-against-overlap trade-off of the ends,
     benchmarks/bench_toolpath.py --tradeoff). `which`: the indices of the paths whose ends move (None:
-    every path)."""
+    every path). `slide` (angle rad, clearance mm): an end that meets the outline of `poly` may run on
+    along it where the director is within that angle of it, until it comes within that clearance of
+    another path (`extensions`; (): never)."""
     paths = [np.asarray(p, float) for p in paths]
     some = range(len(paths)) if which is None else which
     open_ = [k for k in some if len(paths[k]) >= 2 and math.hypot(*(paths[k][0] - paths[k][-1])) > 0.25 * d]
@@ -191,7 +274,7 @@ def tune_ends(
     gain *= ratio
     for side in (1, 0):  # last ends, then first ends (the paths reversed)
         cur = [paths[k] if side else paths[k][::-1] for k in open_]
-        ext = extensions(fld, poly, cur, step, reach)
+        ext = extensions(fld, poly, cur, step, reach, *slide)
         for k, p, e in zip(open_, cur, ext):
             keep = max(min_length + counts.h, 0.5 * path_length(p))
             new = _tune_end(counts, p, e, gain, cost, trim, keep, keep_cover)

@@ -171,7 +171,9 @@ def place_from(fld, cfg, initial_seeds=None, repeat_of=None):
         d = cfg.line_width
         reach = cfg.end_reach * d
         bound = fld.domain if cfg.end_overhang else canvas.poly
-        canvas.paths = tune_ends(fld, bound, canvas.paths, d, cfg.step, reach, reach, cfg.min_length)
+        canvas.paths = tune_ends(
+            fld, bound, canvas.paths, d, cfg.step, reach, reach, cfg.min_length, slide=_slide(cfg)
+        )
     if cfg.fill_width > 0:
         canvas.paths = _fill_gaps(fld, canvas, cfg)
     if cfg.ramp > 0:
@@ -191,8 +193,20 @@ def _fill_gaps(fld, canvas, cfg):
         reach = cfg.end_reach * d
         bound = fld.domain if cfg.end_overhang else canvas.poly
         new = range(len(canvas.paths), len(paths))
-        paths = tune_ends(fld, bound, paths, d, cfg.step, reach, reach, cfg.fill_length * d, which=new)
+        paths = tune_ends(
+            fld, bound, paths, d, cfg.step, reach, reach, cfg.fill_length * d, which=new, slide=_slide(cfg)
+        )
     return paths
+
+
+def _slide(cfg):
+    """How line ends run on along the inset outline (`ends._slide`): up to `edge` between director and
+    outline (the angle at which a line is taken to follow the outline), until within `stop` line widths
+    of another path; never when the ends may reach the outline itself (they cover the edge that way)
+    nor for pure streamlines (`steer_max` 0: no line leaves the director)."""
+    if cfg.end_overhang or cfg.steer_max <= 0 or cfg.edge <= 0:
+        return ()
+    return (cfg.edge, cfg.stop * cfg.line_width)
 
 
 def _identical(paths, others) -> bool:

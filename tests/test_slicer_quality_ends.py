@@ -5,7 +5,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from shapely.geometry import box
+from shapely.geometry import MultiPoint, box
 from toolpath_fields import slice_settings, strip
 
 from fabkit.lce import path_quality as pq
@@ -114,3 +114,57 @@ def test_auto_judges_the_first_two_staggered_layers():
     best = cands[int(np.argmin(score))]
     # the picked candidate, or its tighter variant where that scores lower
     assert auto.settings in (best, slicer.tightened(best))
+
+
+def _grazing(deg=5.0):
+    """A line at `deg` to the x axis rising to the top inset edge of a 10 x 1 mm box, whose director
+    runs at `deg` too, and a straight line along that edge beyond: between them the end meets the
+    outline at a grazing angle and leaves a gap wedge above it."""
+    dom = box(0, 0, 10, 1)
+    inset = dom.buffer(-0.5 * D, join_style="mitre")
+    t = math.tan(math.radians(deg))
+    x = np.linspace(1.0, 5.0, 81)
+    rising = np.column_stack([x, 0.9 - t * (5.0 - x)])
+    ahead = _line(0.9 - D, 7.0, 9.9)  # a line further on, one width below the edge
+    return _uniform(dom, deg), inset, [rising, ahead]
+
+
+@pytest.mark.parametrize("deg", [3.0, 8.0])
+def test_an_end_meeting_the_outline_at_a_grazing_angle_runs_on_beside_it(deg):
+    fld, inset, paths = _grazing(deg)
+    slide = (math.radians(10), 0.55 * D)
+    out = tune_ends(fld, inset, paths, D, 0.05, 3 * D, 3 * D, 3 * D, slide=slide)
+    end = out[0][-1]
+    # it runs on along the inset edge (y = 0.9), inside the inset outline, by the reach less nothing
+    assert end[1] == pytest.approx(0.9, abs=1e-6) and end[0] == pytest.approx(5.0 + 3 * D, abs=0.06)
+    assert inset.buffer(1e-9).contains(MultiPoint(out[0]))
+    # without the slide the end stays where it met the outline; the band near the edge is fuller with it
+    plain = tune_ends(fld, inset, paths, D, 0.05, 3 * D, 3 * D, 3 * D)
+    assert plain[0][-1, 0] == pytest.approx(5.0, abs=0.06)
+    empty = [np.sum(c[1] & (c[0] == 0)) for c in (pq.band_counts(fld.domain, p, D) for p in (plain, out))]
+    assert empty[1] < empty[0]
+
+
+def test_no_slide_past_the_director_angle_nor_within_the_stop_distance_of_another_path():
+    fld, inset, paths = _grazing(12.0)  # the director 12 deg off the edge: beyond the 10 deg allowed
+    out = tune_ends(fld, inset, paths, D, 0.05, 3 * D, 3 * D, 3 * D, slide=(math.radians(10), 0.55 * D))
+    assert out[0][-1, 0] == pytest.approx(5.0, abs=0.06)
+    fld, inset, paths = _grazing(3.0)
+    paths[1] = _line(0.9 - 0.4 * D, 5.3, 9.9)  # a line 0.4 d below the edge starting 0.3 mm ahead
+    out = tune_ends(fld, inset, paths, D, 0.05, 3 * D, 3 * D, 3 * D, slide=(math.radians(10), 0.55 * D))
+    gap = np.min(np.hypot(*(out[0][:, None, :] - slicer.resample(paths[1], 0.01)[None]).transpose(2, 0, 1)))
+    assert gap >= 0.55 * D - 1e-9
+    assert out[0][-1, 0] < 5.3
+
+
+def test_a_heavier_gap_weight_buys_coverage_with_overlap():
+    f = strip("S-", 3.0, 8.0)
+    d = 0.3
+    cfg = slice_settings(d, method="evenly_spaced")
+    q = [
+        pq.layer_quality(f, place(f, replace(cfg, end_gap_weight=w))[0], d, 0.125) for w in (0.5, 1.0, 3.0)
+    ]
+    cover, over = [x["coverage"] for x in q], [x["overlap"] for x in q]
+    assert cover[0] < cover[1] < cover[2] and over[0] < over[1] < over[2]
+    # the recipe key reaches the slicer
+    assert slice_settings(d, end_gap_weight=2.5).end_gap_weight == 2.5

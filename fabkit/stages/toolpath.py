@@ -85,6 +85,14 @@ class Settings:
         doc="those ends may run on to the outline itself (the printed tip then reaches half a line width "
         "past it), closing the notches that round line ends leave along the edge",
     )
+    end_gap_weight: float = setting(
+        1.0,
+        gt=0,
+        hi=100,
+        doc="how much more a gap cell closed counts than an overlap cell made, against the Vector Slicer "
+        "objective, when the line ends are placed and the gaps filled (above 1: more coverage for more "
+        "overlap; benchmarks/bench_toolpath.py --tradeoff)",
+    )
     starts: int = setting(
         2, lo=0, hi=256, doc="evenly_spaced: start lines per interface (0: edge lines only)"
     )
@@ -152,6 +160,7 @@ def slice_settings(settings: Settings, print_settings):
         ramp=tp.spiral_ramp_widths,
         end_reach=tp.end_reach_widths,
         end_overhang=tp.end_overhang,
+        end_gap_weight=tp.end_gap_weight,
     )
 
 

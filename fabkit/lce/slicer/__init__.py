@@ -111,6 +111,7 @@ class SliceSettings:
     workers: int = 3  # processes (this one too) for the independent slices (candidates, layers); 1: here
     end_reach: float = 0.0  # line ends moved by up to this many d to lower the objective (`ends`; 0: off)
     end_overhang: bool = False  # those ends may reach the outline itself (the printed tip past it by d/2)
+    end_gap_weight: float = 1.0  # a gap cell closed counts this much over the objective's (`ends`, `fill`)
     fill_width: float = 0.0  # gaps at least this many d wide get short lines (`fill`; 0: off)
     fill_length: float = 1.0  # those lines at least this many d long
 

@@ -19,9 +19,10 @@ from fabkit.lce.slicer.raster import DistanceRaster
 from fabkit.lce.slicer.tracing import Halt, inside, trace
 
 
-def gap_lines(fld, poly, paths, d, step, stop, width, min_length, grid=0.125):
+def gap_lines(fld, poly, paths, d, step, stop, width, min_length, grid=0.125, ratio=1.0):
     """The short lines filling the gaps of the layer `paths` (see module doc), widest gap first; lines
-    traced inside the polygon `poly` (the inset outline). Returns a list of (n, 2) arrays."""
+    traced inside the polygon `poly` (the inset outline); `ratio` scales the weight of a gap cell
+    closed. Returns a list of (n, 2) arrays."""
     from scipy.ndimage import distance_transform_edt
 
     from fabkit.lce.path_quality import band_cells  # path_quality imports the slicer package
@@ -47,6 +48,7 @@ def gap_lines(fld, poly, paths, d, step, stop, width, min_length, grid=0.125):
     limit = stop * d
     traces, idx = trace(fld, poly, seeds, step, 2.0 * fld.domain.length, None, Halt(ras, limit))
     gain, cost = weights(counts)
+    gain *= ratio
     out = []
     for pth, i0 in zip(traces, idx):
         if len(pth) < 2:

@@ -172,7 +172,7 @@ def place_from(fld, cfg, initial_seeds=None, repeat_of=None):
         reach = cfg.end_reach * d
         bound = fld.domain if cfg.end_overhang else canvas.poly
         canvas.paths = tune_ends(
-            fld, bound, canvas.paths, d, cfg.step, reach, reach, cfg.min_length, slide=_slide(cfg)
+            fld, bound, canvas.paths, d, cfg.step, reach, reach, cfg.min_length, **_end_rule(cfg)
         )
     if cfg.fill_width > 0:
         canvas.paths = _fill_gaps(fld, canvas, cfg)
@@ -186,7 +186,15 @@ def _fill_gaps(fld, canvas, cfg):
     when `end_reach` > 0."""
     d = cfg.line_width
     lines = gap_lines(
-        fld, canvas.poly, canvas.paths, d, cfg.step, cfg.stop, cfg.fill_width, cfg.fill_length * d
+        fld,
+        canvas.poly,
+        canvas.paths,
+        d,
+        cfg.step,
+        cfg.stop,
+        cfg.fill_width,
+        cfg.fill_length * d,
+        ratio=cfg.end_gap_weight,
     )
     paths = canvas.paths + lines
     if lines and cfg.end_reach > 0:
@@ -194,19 +202,20 @@ def _fill_gaps(fld, canvas, cfg):
         bound = fld.domain if cfg.end_overhang else canvas.poly
         new = range(len(canvas.paths), len(paths))
         paths = tune_ends(
-            fld, bound, paths, d, cfg.step, reach, reach, cfg.fill_length * d, which=new, slide=_slide(cfg)
+            fld, bound, paths, d, cfg.step, reach, reach, cfg.fill_length * d, which=new, **_end_rule(cfg)
         )
     return paths
 
 
-def _slide(cfg):
-    """How line ends run on along the inset outline (`ends._slide`): up to `edge` between director and
-    outline (the angle at which a line is taken to follow the outline), until within `stop` line widths
-    of another path; never when the ends may reach the outline itself (they cover the edge that way)
-    nor for pure streamlines (`steer_max` 0: no line leaves the director)."""
-    if cfg.end_overhang or cfg.steer_max <= 0 or cfg.edge <= 0:
-        return ()
-    return (cfg.edge, cfg.stop * cfg.line_width)
+def _end_rule(cfg):
+    """The ends pass's weighing and slide (`ends.tune_ends`): a gap cell closed counts `end_gap_weight`
+    times its share of the objective; line ends run on along the inset outline (`ends._slide`) up to
+    `edge` between director and outline (the angle at which a line is taken to follow the outline),
+    until within `stop` line widths of another path; never when the ends may reach the outline itself
+    (they cover the edge that way) nor for pure streamlines (`steer_max` 0: no line leaves the
+    director)."""
+    off = cfg.end_overhang or cfg.steer_max <= 0 or cfg.edge <= 0
+    return {"ratio": cfg.end_gap_weight, "slide": () if off else (cfg.edge, cfg.stop * cfg.line_width)}
 
 
 def _identical(paths, others) -> bool:

@@ -48,21 +48,41 @@ def extensions(fld, poly, paths, step, reach, slide=0.0, clear=0.0):
     tang = np.array([p[-1] - p[max(len(p) - 3, 0)] for p in paths])
     pth, idx = trace(fld, poly, ends, step, reach)
     n0 = fld.director(ends[:, 0], ends[:, 1])
-    rings = _rings(poly) if slide > 0 else []
-    others = _Points(paths, step) if rings else None
     out = []
     for q, i, n, t in zip(pth, idx, n0, tang):
         if len(q) < 2:
-            q = np.asarray(ends[len(out)][None], float)
-        else:
-            q = q[i:] if float(n @ t) >= 0 else q[: i + 1][::-1]
-            s = arc_lengths(q)
-            q = np.concatenate([q[s < reach], points_at(q, s, [reach])]) if s[-1] > reach else q
-        if rings:
-            t = q[-1] - q[max(len(q) - 3, 0)] if len(q) > 1 else t
-            run = _slide(fld, rings, q, t, step, reach - path_length(q), math.cos(slide))
-            q = np.concatenate([q, run[: others.first_near(run, len(out), clear)]])
-        out.append(q)
+            out.append(np.asarray(ends[len(out)][None], float))
+            continue
+        q = q[i:] if float(n @ t) >= 0 else q[: i + 1][::-1]
+        s = arc_lengths(q)
+        out.append(np.concatenate([q[s < reach], points_at(q, s, [reach])]) if s[-1] > reach else q)
+    return _slid(fld, poly, paths, out, tang, step, reach, slide, clear) if slide > 0 else out
+
+
+def _slid(fld, poly, paths, ext, tang, step, reach, slide, clear):
+    """The extensions `ext` of `paths` (`extensions`), those ending within a step of the outline of
+    `poly` run on along it (`_slide`) until within `clear` of another path."""
+    import shapely
+
+    last = np.array([q[-1] for q in ext])
+    edge = poly.boundary
+    gap = shapely.distance(edge, shapely.points(last))
+    # a quick cut of the ends where the director crosses the outline: a step along it changes the
+    # distance to a straight outline by step sin(angle) either way, to one side of a corner at least
+    # (`_slide` checks the angle itself)
+    n = step * fld.director(last[:, 0], last[:, 1])
+    moved = [np.abs(shapely.distance(edge, shapely.points(last + k * n)) - gap) for k in (1, -1)]
+    near = (gap <= step) & ~(np.minimum(*moved) > step * min(1.0, 2.0 * math.sin(slide) + 0.1))
+    rings = _rings(poly)
+    others = None
+    out = list(ext)
+    for k in np.nonzero(near)[0]:
+        q = ext[k]
+        t = q[-1] - q[max(len(q) - 3, 0)] if len(q) > 1 else tang[k]
+        run = _slide(fld, rings, q, t, step, reach - path_length(q), math.cos(slide))
+        if len(run):
+            others = _Points(paths, step) if others is None else others
+            out[k] = np.concatenate([q, run[: others.first_near(run, k, clear)]])
     return out
 
 

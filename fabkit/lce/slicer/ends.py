@@ -37,11 +37,9 @@ class _Counts:
         self.r = 0.5 * d
 
 
-def extensions(fld, poly, paths, step, reach, slide=0.0, clear=0.0):
+def extensions(fld, poly, paths, step, reach):
     """For every path, the streamline traced on from its last point along its own direction (at most
-    `reach` long, inside `poly`), continued along the outline of `poly` where it meets it while the
-    director stays within `slide` rad of the outline and no other path is within `clear` (`_slide`;
-    0: never): a list of (n, 2) arrays starting at the end (n = 1: none)."""
+    `reach` long, inside `poly`): a list of (n, 2) arrays starting at the end (n = 1: none)."""
     if not paths:
         return []
     ends = np.array([p[-1] for p in paths])
@@ -51,20 +49,22 @@ def extensions(fld, poly, paths, step, reach, slide=0.0, clear=0.0):
     out = []
     for q, i, n, t in zip(pth, idx, n0, tang):
         if len(q) < 2:
-            out.append(np.asarray(ends[len(out)][None], float))
+            out.append(np.asarray(q[:1], float))
             continue
         q = q[i:] if float(n @ t) >= 0 else q[: i + 1][::-1]
         s = arc_lengths(q)
         out.append(np.concatenate([q[s < reach], points_at(q, s, [reach])]) if s[-1] > reach else q)
-    return _slid(fld, poly, paths, out, tang, step, reach, slide, clear) if slide > 0 else out
+    return out
 
 
-def _slid(fld, poly, paths, ext, tang, step, reach, slide, clear):
-    """The extensions `ext` of `paths` (`extensions`), those ending within a step of the outline of
-    `poly` run on along it (`_slide`) until within `clear` of another path."""
+def slid(fld, poly, ends, ext, step, reach, angle, clear, others):
+    """The extensions `ext` of the path ends `ends` ((path, index in `others`) pairs; `extensions`)
+    run on along the outline of `poly` where they end within a step of it (`_slide`: while the
+    director stays within `angle` rad of it), each cut where it comes within `clear` of another of
+    the paths `others`."""
     import shapely
 
-    last = np.array([q[-1] for q in ext])
+    last = np.array([q[-1] if len(q) else p[-1] for (p, _), q in zip(ends, ext)])
     edge = poly.boundary
     gap = shapely.distance(edge, shapely.points(last))
     # a quick cut of the ends where the director crosses the outline: a step along it changes the
@@ -72,40 +72,58 @@ def _slid(fld, poly, paths, ext, tang, step, reach, slide, clear):
     # (`_slide` checks the angle itself)
     n = step * fld.director(last[:, 0], last[:, 1])
     moved = [np.abs(shapely.distance(edge, shapely.points(last + k * n)) - gap) for k in (1, -1)]
-    near = (gap <= step) & ~(np.minimum(*moved) > step * min(1.0, 2.0 * math.sin(slide) + 0.1))
+    near = (gap <= step) & ~(np.minimum(*moved) > step * min(1.0, 2.0 * math.sin(angle) + 0.1))
     rings = _rings(poly)
-    others = None
+    tree = None
     out = list(ext)
     for k in np.nonzero(near)[0]:
-        q = ext[k]
-        t = q[-1] - q[max(len(q) - 3, 0)] if len(q) > 1 else tang[k]
-        run = _slide(fld, rings, q, t, step, reach - path_length(q), math.cos(slide))
+        (p, own), q = ends[k], ext[k] if len(ext[k]) else ends[k][0][-1:]
+        t = q[-1] - q[max(len(q) - 3, 0)] if len(q) > 1 else p[-1] - p[max(len(p) - 3, 0)]
+        run = _slide(fld, rings, q, t, step, reach - path_length(q), math.cos(angle))
         if len(run):
-            others = _Points(paths, step) if others is None else others
-            out[k] = np.concatenate([q, run[: others.first_near(run, k, clear)]])
+            tree = _Lines(others) if tree is None else tree
+            out[k] = np.concatenate([q, run[: tree.first_near(run, own, clear)]])
     return out
 
 
-class _Points:
-    """The points of a list of paths (`step` apart at most) in a k-d tree, labelled by path."""
+class _Lines:
+    """Paths with their bounding boxes in an STR tree: which of them come within a distance of a
+    point (exact distances to the segments near it)."""
 
-    def __init__(self, paths, step):
-        from scipy.spatial import cKDTree
+    def __init__(self, paths):
+        import shapely
 
-        from fabkit.lce.slicer.polyline import resample
-
-        pts = [resample(p, step) if len(p) > 1 else p for p in paths]
-        self.label = np.concatenate([np.full(len(q), k) for k, q in enumerate(pts)])
-        self.tree = cKDTree(np.vstack(pts))
+        self.paths = [np.asarray(p, float) for p in paths]
+        lo = np.array([p.min(axis=0) if len(p) else (np.inf, np.inf) for p in self.paths])
+        hi = np.array([p.max(axis=0) if len(p) else (-np.inf, -np.inf) for p in self.paths])
+        self.tree = shapely.STRtree(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]))
 
     def first_near(self, q, own, r):
         """Index of the first point of q within r of a path other than `own`; len(q) when none is."""
+        import shapely
+
         if len(q) == 0 or r <= 0:
             return len(q)
-        for k, hits in enumerate(self.tree.query_ball_point(q, r)):
-            if np.any(self.label[hits] != own):
-                return k
-        return len(q)
+        lo, hi = q.min(axis=0) - r, q.max(axis=0) + r
+        first = len(q)
+        for k in self.tree.query(shapely.box(*lo, *hi)):
+            p = self.paths[k]
+            if k == own or len(p) < 2:
+                continue
+            a, b = p[:-1], p[1:]
+            box = np.all((np.minimum(a, b) <= hi) & (np.maximum(a, b) >= lo), axis=1)
+            if box.any():
+                near = np.nonzero(_distances(q, a[box], b[box]).min(axis=1) < r)[0]
+                first = min(first, int(near[0])) if len(near) else first
+        return first
+
+
+def _distances(q, a, b):
+    """Distances (len(q), len(a)) from the points q to the segments a-b."""
+    ab = b - a
+    t = np.einsum("ijk,jk->ij", q[:, None, :] - a[None], ab) / np.maximum(np.sum(ab * ab, axis=1), 1e-300)
+    foot = a[None] + np.clip(t, 0.0, 1.0)[..., None] * ab[None]
+    return np.hypot(*(q[:, None, :] - foot).transpose(2, 0, 1))
 
 
 def _rings(poly):
@@ -117,11 +135,10 @@ def _rings(poly):
 
 def _slide(fld, rings, q, t, step, room, cos_max):
     """The points that continue the extension q along the ring it ends on (within a step of it), the
-    way t points,
-    `step` apart for up to `room`, while the director stays within acos(cos_max) of the ring: where a
-    streamline meets the outline at a grazing angle (a director turning along the outline) the line
-    then runs on beside the outline instead of leaving the wedge between them empty, and its band
-    stays inside the outline."""
+    way t points, `step` apart for up to `room`, while the director stays within acos(cos_max) of the
+    ring: where a streamline meets the outline at a grazing angle (a director turning along the
+    outline) the line then runs on beside the outline instead of leaving the wedge between them
+    empty, and its band stays inside the outline."""
     import shapely
 
     n = int(room / step)
@@ -131,10 +148,8 @@ def _slide(fld, rings, q, t, step, room, cos_max):
     if n < 1 or min(gap) > step:
         return np.zeros((0, 2))
     s0, total = ring.project(end), ring.length
-    sign = 1.0
     ahead = np.asarray(ring.interpolate((s0 + step) % total).coords[0]) - q[-1]
-    if float(ahead @ t) < 0:
-        sign = -1.0
+    sign = 1.0 if float(ahead @ t) >= 0 else -1.0
     s = (s0 + sign * step * np.arange(n + 1)) % total
     pts = shapely.get_coordinates(shapely.line_interpolate_point(ring, s))
     seg = np.diff(pts, axis=0)
@@ -283,7 +298,7 @@ def tune_ends(
     benchmarks/bench_toolpath.py --tradeoff). `which`: the indices of the paths whose ends move (None:
     every path). `slide` (angle rad, clearance mm): an end that meets the outline of `poly` may run on
     along it where the director is within that angle of it, until it comes within that clearance of
-    another path (`extensions`; (): never)."""
+    another path (`slid`; (): never)."""
     paths = [np.asarray(p, float) for p in paths]
     some = range(len(paths)) if which is None else which
     open_ = [k for k in some if len(paths[k]) >= 2 and math.hypot(*(paths[k][0] - paths[k][-1])) > 0.25 * d]
@@ -294,7 +309,9 @@ def tune_ends(
     gain *= ratio
     for side in (1, 0):  # last ends, then first ends (the paths reversed)
         cur = [paths[k] if side else paths[k][::-1] for k in open_]
-        ext = extensions(fld, poly, cur, step, reach, *slide)
+        ext = extensions(fld, poly, cur, step, reach)
+        if slide:
+            ext = slid(fld, poly, list(zip(cur, open_)), ext, step, reach, *slide, paths)
         for k, p, e in zip(open_, cur, ext):
             keep = max(min_length + counts.h, 0.5 * path_length(p))
             new = _tune_end(counts, p, e, gain, cost, trim, keep, keep_cover)

@@ -87,17 +87,20 @@ def batches(seeds, stride):
 
 
 def interface_batches(fld, poly, cfg):
-    """Method 'interface': seeds on the inset outline where the director runs along it, then every
-    line width along each interface, in interleaved batches."""
+    """Method 'interface': seeds every line width along each interface, then on the inset outline
+    where the director runs along it, each in interleaved batches. The interface lines go first: they
+    set the spacing where the director is uniform beside an interface (A+, A-), which lines traced in
+    from the outline would cross at any offset."""
     d = cfg.line_width
     seeds = []
-    if cfg.edge > 0:
-        seeds.append(edge_seeds(fld, poly, d, cfg.edge, cfg.phase))
     if cfg.interface_seeds:
         for itf in fld.interfaces:
             s = even_points(np.asarray(itf, float), d, cfg.phase)
             seeds.append(s[inside(poly, s)])
-    return batches(np.vstack(seeds) if seeds else np.zeros((0, 2)), cfg.stride)
+    out = batches(np.vstack(seeds) if seeds else np.zeros((0, 2)), cfg.stride)
+    if cfg.edge > 0:
+        out += batches(edge_seeds(fld, poly, d, cfg.edge, cfg.phase), cfg.stride)
+    return out
 
 
 def has_line_seeds(fld, cfg) -> bool:

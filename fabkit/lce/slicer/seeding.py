@@ -211,16 +211,18 @@ def front_generations(canvas, cfg, gen) -> int:
 
 
 def _front_first(canvas, cfg, limit):
-    """The front's first lines: the edge lines (inset rings the director follows all round, then
-    streamlines from the other edges) and the start lines."""
+    """The front's first lines: the inset rings the director follows all round, the start lines, then
+    the streamlines from the other edges (after the start lines, which set the spacing from the
+    interfaces: lines traced in from the outline would cross them at any offset)."""
     d = cfg.line_width
-    paths = []
+    paths, edge = [], np.zeros((0, 2))
     if cfg.edge > 0:
         paths = canvas.accept(edge_rings(canvas.fld, canvas.poly, d, cfg.edge, cfg.step))
-        paths += canvas.grow(edge_seeds(canvas.fld, canvas.poly, d, cfg.edge, cfg.phase), cfg.seed, limit)
-    starts = _front_starts(canvas, cfg.starts, bool(paths), cfg.phase * d)
-    if len(starts):
-        paths += canvas.grow(starts, cfg.seed, limit)
+        edge = edge_seeds(canvas.fld, canvas.poly, d, cfg.edge, cfg.phase)
+    starts = _front_starts(canvas, cfg.starts, bool(paths) or len(edge) > 0, cfg.phase * d)
+    for seeds in (starts, edge):
+        if len(seeds):
+            paths += canvas.grow(seeds, cfg.seed, limit)
     return paths
 
 

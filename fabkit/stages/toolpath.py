@@ -51,7 +51,8 @@ class Settings:
         lo=0,
         hi=45,
         unit="deg",
-        doc="seed lines along the outline inset where the director is within this of the outline (0: off)",
+        doc="seed lines along the outline inset where the director is within this of the outline, and let "
+        "line ends run on beside it there (0: off)",
     )
     tolerance: float = setting(0.002, lo=0, hi=0.1, unit="mm", doc="path simplification tolerance")
     method: str = setting(

@@ -5,7 +5,8 @@ Method (farthest-point streamline placement on a distance raster):
   static raster `db` the distance to the inset outline plus one line width (the outside acts as
   a virtual path one spacing beyond the last printable centre line) -- `raster`;
 - each round seeds at the local maxima of min(dp, db) that are at least `seed * d` from
-  everything (round 0 also seeds along the interfaces) -- `seeding`, traces all seeds at once with
+  everything (the first rounds seed along the interfaces, then along the outline where the director
+  runs along it) -- `seeding`, traces all seeds at once with
   RK4 on the director tabulated as its nematic tensor (headless: the direction keeps the sign of the
   previous step; a compiled kernel) -- `tracing`, and accepts the traces farthest-first, each cut
   where it comes closer than `stop * d` to an accepted path (the cut point interpolated on the
@@ -24,7 +25,9 @@ Method (farthest-point streamline placement on a distance raster):
   filled) and keeps that where it scores lower; the other layers use them;
 - with `end_reach` > 0 every open line end is then moved along its line, traced on along the
   director or trimmed back, to where the layer's Vector Slicer terms 5 h^2 + o^2 are lowest on a
-  count raster of the printed bands, never opening a gap -- `ends`;
+  count raster of the printed bands (a gap cell weighted `end_gap_weight` more), never opening a
+  gap; an end meeting the inset outline where the director runs within `edge` of it may run on
+  beside the outline, until within `stop * d` of another path -- `ends`;
 - with `fill_width` > 0 the gaps still at least that many line widths wide then get short
   streamlines, each kept when the gap it covers outweighs the overlap it makes -- `fill`;
 - paths are simplified (Douglas-Peucker, `tolerance`) and ordered greedily by nearest end, with

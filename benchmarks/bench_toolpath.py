@@ -271,12 +271,15 @@ def uniform_rectangle(deg=30.0):
 
 def pattern_fields():
     """(name, field maker): the strips, the gripper, the imported disks and cross, and shapes no
-    setting was tuned on (a smaller radial disk, a uniform 30 deg rectangle)."""
+    setting was tuned on (a smaller radial disk, a uniform 30 deg rectangle, strips of other sizes)."""
     fields = [(c, lambda c=c: strip(c)) for c in ("S+", "S-", "A+", "A-")]
     fields.append(("gripper", gripper_field))
     fields += [(k, lambda k=k: imported(k)) for k in ("radial", "azimuthal", "defect_half", "cross")]
     fields.append(("radial_r3.5", lambda: imported("radial", 3.5)))
     fields.append(("rect_30deg", uniform_rectangle))
+    # strips of other widths and lengths (flank width w, length L in mm)
+    for cls, w, length in (("S+", 8.0, 24.0), ("S-", 3.0, 15.0), ("A+", 3.0, 20.0), ("A+", 6.0, 15.0)):
+        fields.append((f"{cls}_w{w:g}_L{length:g}", lambda c=cls, w=w, n=length: strip(c, w, n)))
     return fields
 
 

@@ -316,10 +316,11 @@ def tradeoff_table(cases=None):
     """The gap-against-overlap trade-off of the line ends, per pattern, measured with this file's
     rasteriser: layer 1 as method auto places it without the end pass, then its ends moved by the
     objective with the gain of a gap cell closed scaled by RATIO against the cost of an overlap cell
-    made (trims may open gaps; reach 3 line widths): the curve those points trace, its lowest
-    objective, and the default end pass (reach 1.5, no trim opening a gap) inside the inset outline
-    and run on to the outline (end_overhang)."""
+    made (trims may open gaps; reach 3 line widths; the ends slide along the inset outline as the
+    slicer's do): the curve those points trace, its lowest objective, and the default end pass (reach
+    1.5, no trim opening a gap) inside the inset outline and run on to the outline (end_overhang)."""
     from fabkit.lce.slicer.ends import tune_ends
+    from fabkit.lce.slicer.placement import end_rule
 
     print("\nline-end trade-off, layer 1 at 0.20 mm (own rasteriser)")
     print(f"{'case':<34} {'cover%':>7} {'ovl%':>7} {'err':>6} {'paths':>5} {'VS obj':>8}")
@@ -334,9 +335,12 @@ def tradeoff_table(cases=None):
         def ends(poly, reach, **kw):
             return tune_ends(fld, poly, base, D, cfg.step, reach * D, reach * D, cfg.min_length, **kw)
 
+        slide = end_rule(cfg)["slide"]  # the slicer's slide along the inset outline
         rows = [(f"{name} {cfg.method}{' gap' if cfg.gap else ''}, no end pass", base)]
-        rows += [(f"  ratio {r:g}", ends(inset, 3.0, ratio=r, keep_cover=False)) for r in TRADE_RATIOS]
-        rows.append(("  default end pass", ends(inset, 1.5)))
+        rows += [
+            (f"  ratio {r:g}", ends(inset, 3.0, ratio=r, keep_cover=False, slide=slide)) for r in TRADE_RATIOS
+        ]
+        rows.append(("  default end pass", ends(inset, 1.5, slide=slide)))
         rows.append(("  default end pass, end_overhang", ends(fld.domain, 1.5)))
         best = None
         for label, paths in rows:

@@ -172,7 +172,7 @@ def place_from(fld, cfg, initial_seeds=None, repeat_of=None):
         reach = cfg.end_reach * d
         bound = fld.domain if cfg.end_overhang else canvas.poly
         canvas.paths = tune_ends(
-            fld, bound, canvas.paths, d, cfg.step, reach, reach, cfg.min_length, **_end_rule(cfg)
+            fld, bound, canvas.paths, d, cfg.step, reach, reach, cfg.min_length, **end_rule(cfg)
         )
     if cfg.fill_width > 0:
         canvas.paths = _fill_gaps(fld, canvas, cfg)
@@ -202,12 +202,12 @@ def _fill_gaps(fld, canvas, cfg):
         bound = fld.domain if cfg.end_overhang else canvas.poly
         new = range(len(canvas.paths), len(paths))
         paths = tune_ends(
-            fld, bound, paths, d, cfg.step, reach, reach, cfg.fill_length * d, which=new, **_end_rule(cfg)
+            fld, bound, paths, d, cfg.step, reach, reach, cfg.fill_length * d, which=new, **end_rule(cfg)
         )
     return paths
 
 
-def _end_rule(cfg):
+def end_rule(cfg):
     """The ends pass's weighing and slide (`ends.tune_ends`): a gap cell closed counts `end_gap_weight`
     times its share of the objective; line ends run on along the inset outline (`ends._slide`) up to
     `edge` between director and outline (the angle at which a line is taken to follow the outline),

@@ -11,6 +11,9 @@ overlap an end runs further into its wedge than the stop rule lets it. The ends 
 the polygon given: the inset outline, or the outline itself (the printed tip then past it by d/2).
 An end is never trimmed back past a cell that only it covers: a trim only takes overlap away.
 The ends are taken one after the other (count raster updated), both ends of each path in path order.
+Where a streamline meets the outline at a grazing angle (the director turning along it) an end may also
+run on beside the outline, as long as the director stays near its direction and no other path comes
+within the stop distance: the wedge between streamline and outline is otherwise left empty.
 """
 
 from __future__ import annotations
@@ -57,7 +60,7 @@ def extensions(fld, poly, paths, step, reach):
     return out
 
 
-def slid(fld, poly, ends, ext, step, reach, angle, clear, others):
+def _slid(fld, poly, ends, ext, step, reach, angle, clear, others):
     """The extensions `ext` of the path ends `ends` ((path, index in `others`) pairs; `extensions`)
     run on along the outline of `poly` where they end within a step of it (`_slide`: while the
     director stays within `angle` rad of it), each cut where it comes within `clear` of another of
@@ -77,7 +80,8 @@ def slid(fld, poly, ends, ext, step, reach, angle, clear, others):
     tree = None
     out = list(ext)
     for k in np.nonzero(near)[0]:
-        (p, own), q = ends[k], ext[k] if len(ext[k]) else ends[k][0][-1:]
+        p, own = ends[k]
+        q = ext[k] if len(ext[k]) else p[-1:]
         t = q[-1] - q[max(len(q) - 3, 0)] if len(q) > 1 else p[-1] - p[max(len(p) - 3, 0)]
         run = _slide(fld, rings, q, t, step, reach - path_length(q), math.cos(angle))
         if len(run):
@@ -298,7 +302,7 @@ def tune_ends(
     benchmarks/bench_toolpath.py --tradeoff). `which`: the indices of the paths whose ends move (None:
     every path). `slide` (angle rad, clearance mm): an end that meets the outline of `poly` may run on
     along it where the director is within that angle of it, until it comes within that clearance of
-    another path (`slid`; (): never)."""
+    another path (`_slid`; (): never)."""
     paths = [np.asarray(p, float) for p in paths]
     some = range(len(paths)) if which is None else which
     open_ = [k for k in some if len(paths[k]) >= 2 and math.hypot(*(paths[k][0] - paths[k][-1])) > 0.25 * d]
@@ -311,7 +315,7 @@ def tune_ends(
         cur = [paths[k] if side else paths[k][::-1] for k in open_]
         ext = extensions(fld, poly, cur, step, reach)
         if slide:
-            ext = slid(fld, poly, list(zip(cur, open_)), ext, step, reach, *slide, paths)
+            ext = _slid(fld, poly, list(zip(cur, open_)), ext, step, reach, *slide, paths)
         for k, p, e in zip(open_, cur, ext):
             keep = max(min_length + counts.h, 0.5 * path_length(p))
             new = _tune_end(counts, p, e, gain, cost, trim, keep, keep_cover)

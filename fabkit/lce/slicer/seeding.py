@@ -89,7 +89,7 @@ def batches(seeds, stride):
 def interface_batches(fld, poly, cfg):
     """Method 'interface': seeds every line width along each interface, then on the inset outline
     where the director runs along it, each in interleaved batches. The interface lines go first: they
-    set the spacing where the director is uniform beside an interface (A+, A-), which lines traced in
+    set the spacing where the director is uniform beside an interface (A+), which lines traced in
     from the outline would cross at any offset."""
     d = cfg.line_width
     seeds = []

@@ -91,35 +91,44 @@ def _slid(fld, poly, ends, ext, step, reach, angle, clear, others):
 
 
 class _Lines:
-    """Paths with their bounding boxes in an STR tree: which of them come within a distance of a
-    point (exact distances to the segments near it)."""
+    """The segments of some paths, in runs of `CHUNK` with their bounding boxes in an STR tree: which
+    paths come within a distance of a point (exact distances to the segments near it)."""
+
+    CHUNK = 16
 
     def __init__(self, paths):
         import shapely
 
-        self.paths = [np.asarray(p, float) for p in paths]
-        lo = np.array([p.min(axis=0) if len(p) else (np.inf, np.inf) for p in self.paths])
-        hi = np.array([p.max(axis=0) if len(p) else (-np.inf, -np.inf) for p in self.paths])
+        pts = [np.asarray(p, float) for p in paths]
+        keep = [k for k, p in enumerate(pts) if len(p) > 1]
+        self.tree = None
+        if not keep:
+            return
+        self.a = np.vstack([pts[k][:-1] for k in keep])
+        self.b = np.vstack([pts[k][1:] for k in keep])
+        self.label = np.repeat(keep, [len(pts[k]) - 1 for k in keep])
+        starts = np.arange(0, len(self.a), self.CHUNK)
+        lo = np.minimum.reduceat(np.minimum(self.a, self.b), starts)
+        hi = np.maximum.reduceat(np.maximum(self.a, self.b), starts)
+        self.bounds = np.append(starts, len(self.a))
         self.tree = shapely.STRtree(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]))
 
     def first_near(self, q, own, r):
         """Index of the first point of q within r of a path other than `own`; len(q) when none is."""
         import shapely
 
-        if len(q) == 0 or r <= 0:
+        if len(q) == 0 or r <= 0 or self.tree is None:
             return len(q)
         lo, hi = q.min(axis=0) - r, q.max(axis=0) + r
-        first = len(q)
-        for k in self.tree.query(shapely.box(*lo, *hi)):
-            p = self.paths[k]
-            if k == own or len(p) < 2:
-                continue
-            a, b = p[:-1], p[1:]
-            box = np.all((np.minimum(a, b) <= hi) & (np.maximum(a, b) >= lo), axis=1)
-            if box.any():
-                near = np.nonzero(_distances(q, a[box], b[box]).min(axis=1) < r)[0]
-                first = min(first, int(near[0])) if len(near) else first
-        return first
+        chunks = self.tree.query(shapely.box(*lo, *hi))
+        if len(chunks) == 0:
+            return len(q)
+        seg = np.concatenate([np.arange(self.bounds[c], self.bounds[c + 1]) for c in chunks])
+        seg = seg[self.label[seg] != own]
+        if len(seg) == 0:
+            return len(q)
+        near = np.nonzero(_distances(q, self.a[seg], self.b[seg]).min(axis=1) < r)[0]
+        return int(near[0]) if len(near) else len(q)
 
 
 def _distances(q, a, b):

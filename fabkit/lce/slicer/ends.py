@@ -140,10 +140,10 @@ def _distances(q, a, b):
 
 
 def _rings(poly):
-    """The outline rings of a (multi)polygon, as shapely LinearRings."""
+    """The outline rings of a (multi)polygon, an array of shapely LinearRings."""
     import shapely
 
-    return [r for g in shapely.get_parts(poly) for r in [g.exterior, *g.interiors]]
+    return np.array([r for g in shapely.get_parts(poly) for r in [g.exterior, *g.interiors]], dtype=object)
 
 
 def _slide(fld, rings, q, t, step, room, cos_max):
@@ -156,9 +156,9 @@ def _slide(fld, rings, q, t, step, room, cos_max):
 
     n = int(room / step)
     end = shapely.Point(q[-1])
-    gap = [r.distance(end) for r in rings]
+    gap = shapely.distance(rings, end)
     ring = rings[int(np.argmin(gap))]
-    if n < 1 or min(gap) > step:
+    if n < 1 or gap.min() > step:
         return np.zeros((0, 2))
     s0, total = ring.project(end), ring.length
     ahead = np.asarray(ring.interpolate((s0 + step) % total).coords[0]) - q[-1]

@@ -280,3 +280,19 @@ def test_vs_objective_formula():
     # max(P^0.2, 1) (5 h^2 + o^2 + 40 q^2) / 46
     assert pq.vs_objective(0.1, 0.2, 0.01, 32) == pytest.approx(2.0 * (0.05 + 0.04 + 0.004) / 46)
     assert pq.vs_objective(0.0, 0.0, 0.0, 5) == 0.0
+
+
+def test_interface_lines_set_the_spacing_beside_a_uniform_half():
+    # A+: lines traced in from the top edge would cross the interface at any offset and leave close
+    # pairs in the uniform half below; the interface seeds go first, so the lines there are one
+    # spacing apart
+    w, d = 4.0, 0.2
+    f = strip("A+", w, 12.0)
+    tp = slicer.slice_field(f, slice_settings(d, method="interface"))
+    xs = []
+    for p in tp.layers[0]:
+        for i in np.nonzero(np.diff(np.sign(p[:, 1] + w / 2)))[0]:  # crossings of y = -w/2
+            t = (-w / 2 - p[i, 1]) / (p[i + 1, 1] - p[i, 1])
+            xs.append(p[i, 0] + t * (p[i + 1, 0] - p[i, 0]))
+    gaps = np.diff(np.sort(xs)) / d
+    assert len(xs) > 50 and gaps.min() > 0.95 and gaps.max() < 1.05

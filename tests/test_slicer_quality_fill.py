@@ -100,14 +100,14 @@ def test_auto_keeps_the_tighter_variant_only_when_it_scores_lower(monkeypatch):
     cfg = replace(slice_settings(D, 1), workers=1)
     for tight, kept in ((0.9e-3, True), (1e-3, False), (1.1e-3, False)):  # a tie keeps the first
 
-        def scored(fld, c, cfg, tight=tight):
+        def scored(fld, kind, c, cfg, tight=tight):  # one layer: each candidate's only job
             return (tight if c.steer_squeezed else 1e-3), [_row(1.0)], 1, None, None
 
-        monkeypatch.setattr(slicer, "_scored", scored)
+        monkeypatch.setattr(slicer, "_auto_job", scored)
         tp = slicer.slice_field(fld, cfg)
         assert (tp.settings.steer_gain, tp.settings.fill_width) == (cfg.auto_tight if kept else (2.0, 0.0))
         assert tp.settings.steer_squeezed is kept
     monkeypatch.setattr(
-        slicer, "_scored", lambda fld, c, cfg: (1e-3 / (1 + c.steer_squeezed), [_row(1.0)], 1, None, None)
+        slicer, "_auto_job", lambda fld, kind, c, cfg: (1e-3 / (1 + c.steer_squeezed), [_row(1.0)], 1, None, None)
     )
     assert slicer.slice_field(fld, replace(cfg, auto_tight=())).settings.steer_gain == 2.0

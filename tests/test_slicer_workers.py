@@ -40,9 +40,9 @@ def test_worker_processes_give_the_paths_of_one_process(every_job_forks, monkeyp
     told, started, start = [], [], workers.Pool._start
     monkeypatch.setattr(workers.Pool, "_start", lambda self, n: started.append(n) or start(self, n))
     there = slicer.slice_field(f, _cfg(3), progress=told.append)
-    # the candidates (each with its second layer), then the last two staggered layers: one here, one
-    # in a worker
-    assert started == [2, 1]
+    # the candidates' first and second layers (six jobs: five to the workers), the tighter variant's
+    # two layers, then the last two staggered layers: one of each pair here, one in a worker
+    assert started == [5, 1, 1]
     assert _same(here, there) and here.iterations == there.iterations
     assert here.settings.method == there.settings.method
     assert len(told) == 4 and told[-1].startswith("layer 4 of 4")

@@ -32,7 +32,8 @@ Method (farthest-point streamline placement on a distance raster):
   streamlines, each kept when the gap it covers outweighs the overlap it makes -- `fill`;
 - paths are simplified (Douglas-Peucker, `tolerance`) and ordered greedily by nearest end, with
   reversal, to keep travel short -- `ordering`;
-- the slices that do not depend on each other (method 'auto''s candidates after the first, the
+- the slices that do not depend on each other (method 'auto''s candidates, each with its second
+  staggered layer sliced ahead where that layer does not depend on the first, and the other
   staggered layers) run in up to `workers` forked processes, with the same results as in one
   process (one process when forking is not possible or not worth it) -- `workers`.
 Paths are centre lines inside the outline inset by half a line width, so the printed line ends
@@ -206,7 +207,7 @@ def _first_layer(fld, cfg, pool):
         return cfg, raw, rounds, None, (rounds, start)
     cands = auto_candidates(cfg)
     best, rounds = None, 0
-    for c, (score, raw, n, second, start) in zip(cands, pool.map(_scored, [(c, cfg) for c in cands])):
+    for c, (score, raw, n, second, start) in zip(cands, _score_all(fld, cands, cfg, pool)):
         rounds += n
         objective = score
         if c.gap > cfg.gap:
@@ -215,7 +216,7 @@ def _first_layer(fld, cfg, pool):
             best = (score, c, raw, second, (n, start), objective)
     if cfg.auto_tight:
         c = tightened(best[1])
-        score, raw, n, second, start = pool.map(_scored, [(c, cfg)])[0]
+        score, raw, n, second, start = _score_all(fld, [c], cfg, pool)[0]
         rounds += n
         if score < best[5]:
             best = (score, c, raw, second, (n, start), score)
@@ -231,22 +232,59 @@ def tightened(cfg):
     return replace(cfg, steer_gain=gain, steer_squeezed=True, fill_width=width)
 
 
-def _scored(fld, c, cfg):
-    """(Vector Slicer objective, paths, rounds, second layer, first lines) of the first layer sliced
-    with the candidate c; with staggered layers the objective is the mean over the first two and the
-    second layer's (paths, rounds) comes along (else None): one layer does not show the gaps they
-    share."""
+def _score_all(fld, cands, cfg, pool):
+    """`_scored` for every candidate, side by side in `pool`: with staggered layers each candidate's
+    first and second layers are separate jobs (the second sliced ahead, `_ahead`), so the two layers
+    of one candidate run at once."""
+    if cfg.layer_mode != "stagger" or cfg.layers < 2:
+        return pool.map(_auto_job, [("first", c, cfg) for c in cands])
+    jobs = [(kind, c, cfg) for c in cands for kind in ("first", "ahead")]
+    out = pool.map(_auto_job, jobs)
+    return [_scored(fld, c, cfg, first, ahead) for c, first, ahead in zip(cands, out[::2], out[1::2])]
+
+
+def _auto_job(fld, kind, c, cfg):
+    """One job of `_score_all`: the candidate's first layer, scored ('first': (objective, paths,
+    rounds, None, first lines)), or its second layer sliced ahead ('ahead': `_ahead`)."""
+    if kind == "ahead":
+        return _ahead(fld, c)
     from fabkit.lce.path_quality import layer_quality
 
     raw, n, start = place_from(fld, c)
     paths = [simplify(p, cfg.tolerance) for p in raw]
-    score = layer_quality(fld, paths, cfg.line_width, cfg.choose_grid)["vs_objective"]
-    if c.layer_mode != "stagger" or c.layers < 2:
-        return score, raw, n, None, start
-    second = _staggered(fld, c, STAGGER[1], paths, (n, start))
+    return layer_quality(fld, paths, cfg.line_width, cfg.choose_grid)["vs_objective"], raw, n, None, start
+
+
+def _scored(fld, c, cfg, first, ahead):
+    """(Vector Slicer objective, paths, rounds, second layer, first lines) of the candidate c from its
+    first layer's job and its second layer sliced ahead: the objective is the mean over the first two
+    layers and the second layer's (paths, rounds) comes along: one layer does not show the gaps they
+    share."""
+    from fabkit.lce.path_quality import layer_quality
+
+    score, raw, n, _, start = first
+    paths = [simplify(p, cfg.tolerance) for p in raw]
+    second = _staggered(fld, c, STAGGER[1], paths, (n, start), ahead)
     lay = [simplify(p, cfg.tolerance) for p in second[0]]
     score2 = layer_quality(fld, lay, cfg.line_width, cfg.choose_grid)["vs_objective"]
     return 0.5 * (score + score2), raw, n, second, start
+
+
+def _ahead(fld, c):
+    """The second staggered layer of the settings c sliced without the first, where `_staggered` would
+    slice it so: ('moved', paths, rounds, first lines) with the seeds moved; ('front', paths, rounds)
+    with the front's candidates moved, for the gap-ended front whose moved seeds move no first line;
+    None when the method has no seeds along lines (that layer is seeded beside the first) or the
+    moved seeds move none of the other front's first lines."""
+    from fabkit.lce.slicer.placement import _identical, first_lines
+    from fabkit.lce.slicer.seeding import has_line_seeds
+
+    if not has_line_seeds(fld, c):
+        return None
+    moved = replace(c, phase=STAGGER[1])
+    if c.method == "evenly_spaced" and _identical(first_lines(fld, moved), first_lines(fld, c)):
+        return ("front", *place(fld, replace(moved, front_phase=STAGGER[1]))) if c.gap > 0 else None
+    return ("moved", *place_from(fld, moved))
 
 
 def _tell(progress, cfg, distinct, t0) -> None:
@@ -265,30 +303,38 @@ def n_distinct(cfg) -> int:
     return min(cfg.layers, len(STAGGER)) if cfg.layer_mode == "stagger" else 1
 
 
-def _staggered(fld, cfg, phase, first, base=None):
+def _staggered(fld, cfg, phase, first, base=None, ahead=None):
     """One staggered layer: the method's seeds moved by `phase` spacings along the outline and the
     interfaces; where that moves no line (lines along the interfaces) and the front ends its lines by
     the gap width, the front's candidates moved by `phase` of their spacing along their parents (with
     the nearest-line ends those layers stack their overlaps: A- 1.3 % in every layer); otherwise
     seeds `phase` spacings beside `first`. `base`: (rounds, first lines) of the layer `first` was
-    sliced from (`place_from`), or None."""
+    sliced from (`place_from`), or None; `ahead`: the moved layer sliced already (`_ahead`), or None."""
     from fabkit.lce.slicer.seeding import has_line_seeds
 
     moved = replace(cfg, phase=phase)
     if has_line_seeds(fld, cfg):
-        raw, rounds = _moved_layer(fld, moved, base)
+        front = ahead is not None and ahead[0] == "front"  # the same first lines, known already
+        raw, rounds = (None, base[0]) if front else _moved_layer(fld, moved, base, ahead and ahead[1:])
         if raw is not None and not _same_lines(raw, first, cfg.tolerance):
             return raw, rounds
         if cfg.method == "evenly_spaced" and cfg.gap > 0:  # the same first lines: move the candidates
-            raw, more = place(fld, replace(moved, front_phase=phase))
+            raw, more = ahead[1:] if front else place(fld, replace(moved, front_phase=phase))
             if not _same_lines(raw, first, cfg.tolerance):
                 return raw, rounds + more
     return place(fld, moved, initial_seeds=shift_seeds(_beside_what(first, cfg), cfg.line_width, phase))
 
 
-def _moved_layer(fld, moved, base):
-    """(paths, rounds) of the layer sliced with `moved`; (None, base's rounds) when its first lines
-    come out as base's byte for byte: that layer would be base's again (same lines)."""
+def _moved_layer(fld, moved, base, ahead=None):
+    """(paths, rounds) of the layer sliced with `moved` (or taken from `ahead`, that layer sliced
+    already: (paths, rounds, first lines)); (None, base's rounds) when its first lines come out as
+    base's byte for byte: that layer would be base's again (same lines)."""
+    from fabkit.lce.slicer.placement import _identical
+
+    if ahead is not None:
+        raw, rounds, start = ahead
+        same = base is not None and base[1] is not None and start is not None and _identical(start, base[1])
+        return (None, base[0]) if same else (raw, rounds)
     if base is None or base[1] is None:
         return place(fld, moved)
     raw, rounds, _ = place_from(fld, moved, repeat_of=base[1])

@@ -147,6 +147,11 @@ def place(fld, cfg, initial_seeds=None):
     return place_from(fld, cfg, initial_seeds)[:2]
 
 
+def first_lines(fld, cfg):
+    """The front's first lines of a layer sliced with `cfg` (method evenly_spaced, `place_from`)."""
+    return [p.copy() for p in seeding.front_first(Canvas(fld, cfg), cfg)]
+
+
 def place_from(fld, cfg, initial_seeds=None, repeat_of=None):
     """(paths, rounds, the front's first lines or None) of one layer as `place` does it. With
     `repeat_of` the first lines of a layer sliced with the same settings but `phase` (which nothing

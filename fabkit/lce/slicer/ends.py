@@ -184,13 +184,19 @@ def _fixed_points(c, s, lo, n, moving, ds, r):
 @njit(cache=True)
 def _points_near(part, last, ds, centre, half):
     """The points of `part` resampled no more than ds apart (polyline.resample), then `last`, that lie
-    in the box centre +- half."""
+    in the box centre +- half (a segment whose bounding box misses the box, by more than rounding, is
+    not resampled: none of its points would be kept)."""
+    lo0, hi0 = centre[0] - half[0] - 1e-9, centre[0] + half[0] + 1e-9
+    lo1, hi1 = centre[1] - half[1] - 1e-9, centre[1] + half[1] + 1e-9
     pts = []
     for i in range(len(part) - 1):
-        dx, dy = part[i + 1, 0] - part[i, 0], part[i + 1, 1] - part[i, 1]
+        ax, ay, bx, by = part[i, 0], part[i, 1], part[i + 1, 0], part[i + 1, 1]
+        if max(ax, bx) < lo0 or min(ax, bx) > hi0 or max(ay, by) < lo1 or min(ay, by) > hi1:
+            continue
+        dx, dy = bx - ax, by - ay
         k = max(1, int(math.ceil(math.sqrt(dx * dx + dy * dy) / ds)))
         for j in range(k):
-            pts.append((part[i, 0] + dx * (j / k), part[i, 1] + dy * (j / k)))
+            pts.append((ax + dx * (j / k), ay + dy * (j / k)))
     if len(part):
         pts.append((part[-1, 0], part[-1, 1]))
     pts.append((last[0], last[1]))

@@ -24,6 +24,7 @@ import numpy as np
 from numba import njit
 
 from fabkit.lce.slicer.polyline import arc_lengths, path_length, points_at
+from fabkit.lce.slicer.seeding import outline_rings
 from fabkit.lce.slicer.tracing import trace
 
 
@@ -76,7 +77,7 @@ def _slid(fld, poly, ends, ext, step, reach, angle, clear, others):
     n = step * fld.director(last[:, 0], last[:, 1])
     moved = [np.abs(shapely.distance(edge, shapely.points(last + k * n)) - gap) for k in (1, -1)]
     near = (gap <= step) & ~(np.minimum(*moved) > step * min(1.0, 2.0 * math.sin(angle) + 0.1))
-    rings = _rings(poly)
+    rings = np.array(outline_rings(poly), dtype=object)
     tree = None
     out = list(ext)
     for k in np.nonzero(near)[0]:
@@ -139,13 +140,6 @@ def _distances(q, a, b):
     return np.hypot(*(q[:, None, :] - foot).transpose(2, 0, 1))
 
 
-def _rings(poly):
-    """The outline rings of a (multi)polygon, an array of shapely LinearRings."""
-    import shapely
-
-    return np.array([r for g in shapely.get_parts(poly) for r in [g.exterior, *g.interiors]], dtype=object)
-
-
 def _slide(fld, rings, q, t, step, room, cos_max):
     """The points that continue the extension q along the ring it ends on (within a step of it), the
     way t points, `step` apart for up to `room`, while the director stays within acos(cos_max) of the
@@ -156,10 +150,9 @@ def _slide(fld, rings, q, t, step, room, cos_max):
 
     n = int(room / step)
     end = shapely.Point(q[-1])
-    gap = shapely.distance(rings, end)
-    ring = rings[int(np.argmin(gap))]
-    if n < 1 or gap.min() > step:
+    if n < 1:
         return np.zeros((0, 2))
+    ring = rings[int(np.argmin(shapely.distance(rings, end)))]  # the caller: within a step of it
     s0, total = ring.project(end), ring.length
     ahead = np.asarray(ring.interpolate((s0 + step) % total).coords[0]) - q[-1]
     sign = 1.0 if float(ahead @ t) >= 0 else -1.0

@@ -173,12 +173,7 @@ def place_from(fld, cfg, initial_seeds=None, repeat_of=None):
         pending = seeding.interface_batches(fld, canvas.poly, cfg)
     rounds += _fill(canvas, cfg, pending)
     if cfg.end_reach > 0:
-        d = cfg.line_width
-        reach = cfg.end_reach * d
-        bound = fld.domain if cfg.end_overhang else canvas.poly
-        canvas.paths = tune_ends(
-            fld, bound, canvas.paths, d, cfg.step, reach, reach, cfg.min_length, **end_rule(cfg)
-        )
+        canvas.paths = _tuned(fld, canvas, cfg, canvas.paths, cfg.min_length)
     if cfg.fill_width > 0:
         canvas.paths = _fill_gaps(fld, canvas, cfg)
     if cfg.ramp > 0:
@@ -203,13 +198,20 @@ def _fill_gaps(fld, canvas, cfg):
     )
     paths = canvas.paths + lines
     if lines and cfg.end_reach > 0:
-        reach = cfg.end_reach * d
-        bound = fld.domain if cfg.end_overhang else canvas.poly
         new = range(len(canvas.paths), len(paths))
-        paths = tune_ends(
-            fld, bound, paths, d, cfg.step, reach, reach, cfg.fill_length * d, which=new, **end_rule(cfg)
-        )
+        paths = _tuned(fld, canvas, cfg, paths, cfg.fill_length * d, which=new)
     return paths
+
+
+def _tuned(fld, canvas, cfg, paths, min_length, which=None):
+    """`paths` with their ends (those of `which`, default all) moved by the ends pass
+    (`ends.tune_ends`, by `end_rule`), up to `end_reach` line widths, inside the inset outline or,
+    with `end_overhang`, the outline itself."""
+    reach = cfg.end_reach * cfg.line_width
+    bound = fld.domain if cfg.end_overhang else canvas.poly
+    return tune_ends(
+        fld, bound, paths, cfg.line_width, cfg.step, reach, reach, min_length, which=which, **end_rule(cfg)
+    )
 
 
 def end_rule(cfg):

@@ -15,11 +15,16 @@ from fabkit.lce.slicer.polyline import arc_lengths, even_points, points_at, resa
 from fabkit.lce.slicer.tracing import inside
 
 
-def _rings(poly):
-    """Coordinates of every exterior and interior ring of a (multi)polygon."""
+def outline_rings(poly):
+    """Every exterior and interior ring of a (multi)polygon, as shapely LinearRings."""
     import shapely
 
-    return [np.asarray(r.coords) for g in shapely.get_parts(poly) for r in [g.exterior, *g.interiors]]
+    return [r for g in shapely.get_parts(poly) for r in [g.exterior, *g.interiors]]
+
+
+def _rings(poly):
+    """Coordinates of every ring of a (multi)polygon (`outline_rings`)."""
+    return [np.asarray(r.coords) for r in outline_rings(poly)]
 
 
 def edge_seeds(fld, poly, d, max_angle, phase=0.0):

@@ -1,5 +1,6 @@
 """Short lines in the gaps a layer leaves (fabkit.lce.slicer.fill), no turn where a line is squeezed
-between two paths, and method 'auto''s tighter variant kept only when it scores lower."""
+between two paths, the turns on a leash, and method 'auto''s tighter and leashed variants kept only
+by their rules."""
 
 import math
 from dataclasses import replace
@@ -15,7 +16,7 @@ from fabkit.lce.field import DirectorField
 from fabkit.lce.slicer.ends import tune_ends
 from fabkit.lce.slicer.fill import gap_lines
 from fabkit.lce.slicer.raster import DistanceRaster
-from fabkit.lce.slicer.tracing import _steered
+from fabkit.lce.slicer.tracing import Steer, _steered, trace
 
 D = 0.2
 
@@ -84,7 +85,7 @@ def test_no_turn_where_a_line_is_squeezed_between_two_paths():
 
     def turn(y, squeezed):
         args = (ras.d, ras.x0, ras.y0, ras.h, D, 2.0, math.radians(8), 0.98 * ras.cutoff, squeezed)
-        dx, dy = _steered(*args, 2.0, y, 0.05, 0.0)
+        dx, dy = _steered(*args, math.inf, 0.0, 2.0, y, 0.05, 0.0)
         return math.degrees(math.atan2(dy, dx))
 
     assert turn(0.5 * D, False) == pytest.approx(8.0)  # away from the nearer path, at the limit
@@ -92,7 +93,7 @@ def test_no_turn_where_a_line_is_squeezed_between_two_paths():
     ras2 = DistanceRaster((0, -1, 4, 1), 0.25 * D, 1.5 * D)
     ras2.stamp(np.array([[0.0, 0.0], [4.0, 0.0]]))  # one path only: the spacing control as before
     args = (ras2.d, ras2.x0, ras2.y0, ras2.h, D, 2.0, math.radians(8), 0.98 * ras2.cutoff, True)
-    assert math.degrees(math.atan2(*_steered(*args, 2.0, 0.5 * D, 0.05, 0.0)[::-1])) == pytest.approx(8.0)
+    assert math.degrees(math.atan2(*_steered(*args, math.inf, 0.0, 2.0, 0.5 * D, 0.05, 0.0)[::-1])) == pytest.approx(8.0)
 
 
 def test_auto_keeps_the_tighter_variant_only_when_it_scores_lower(monkeypatch):
@@ -111,3 +112,63 @@ def test_auto_keeps_the_tighter_variant_only_when_it_scores_lower(monkeypatch):
         slicer, "_auto_job", lambda fld, kind, c, cfg: (1e-3 / (1 + c.steer_squeezed), [_row(1.0)], 1, None, None)
     )
     assert slicer.slice_field(fld, replace(cfg, auto_tight=())).settings.steer_gain == 2.0
+
+
+def test_the_leash_bounds_how_far_the_turns_move_a_line():
+    fld = _uniform(box(0, -1, 6, 1))
+    poly = fld.domain.buffer(-0.5 * D)
+    ras = DistanceRaster(poly.bounds, 0.25 * D, 1.5 * D)
+    ras.stamp(_row(0.0))
+    y0 = 0.5 * D  # half a spacing beside the path: the turns push the line out toward d
+
+    def drift(leash):
+        steer = Steer(ras, D, 2.0, math.radians(8), False, leash)
+        (p,), _ = trace(fld, poly, np.array([[1.0, y0]]), 0.02, 10.0, steer)
+        return p[:, 1] - y0
+
+    free = drift(math.inf)
+    assert free.max() == pytest.approx(0.5 * D, abs=0.05 * D)  # held at the spacing d
+    for leash in (0.1 * D, 0.25 * D):
+        y = drift(leash)
+        assert y.min() >= -1e-12 and y.max() <= leash + 1e-12
+        assert y.max() == pytest.approx(leash, rel=1e-6)  # the whole leash used, no more
+
+
+def test_auto_tries_the_leash_only_where_lines_run_at_the_turn_limit(monkeypatch):
+    fld = _uniform(box(0, 0, 3, 2))
+    cfg = replace(slice_settings(D, 1), workers=1, auto_tight=())
+    scores = {math.inf: 1.00e-3, 1.0: 1.05e-3, 1.25: 1.20e-3, 2.0: 2e-3}
+    errors = {math.inf: 0.05, 1.0: 0.03, 1.25: 0.02}
+    monkeypatch.setattr(
+        slicer, "_auto_job", lambda fld, kind, c, cfg: (scores[c.steer_leash], [_row(1.0)], 1, None, None)
+    )
+    monkeypatch.setattr(slicer, "_mean_error", lambda fld, c, raw, second: errors[c.steer_leash])
+    for share, kept in ((0.1, math.inf), (0.3, 1.0)):  # 1.25 scores outside the margin
+        monkeypatch.setattr(slicer, "_at_turn_limit", lambda fld, raw, c, share=share: share)
+        assert slicer.slice_field(fld, cfg).settings.steer_leash == kept
+    scores[1.25] = 0.95e-3  # the lowest objective: the kept one within its margin, the angle decides
+    assert slicer.slice_field(fld, cfg).settings.steer_leash == 1.25
+    errors[math.inf] = 0.01
+    assert slicer.slice_field(fld, cfg).settings.steer_leash == math.inf
+    assert slicer.slice_field(fld, replace(cfg, auto_leash=())).settings.steer_leash == math.inf
+    assert slicer.slice_field(fld, replace(cfg, steer_leash=2.0)).settings.steer_leash == 2.0  # the user's
+
+
+def test_a_radial_disk_gets_the_leash_and_a_lower_angle_error():
+    from toolpath_fields import disk_angle
+
+    disk = DirectorField(box(-3, -3, 3, 3).intersection(_disc(3.0)), disk_angle("radial", 0.0, 0.0))
+    cfg = slice_settings(D, 2)
+    tp = slicer.slice_field(disk, cfg)
+    assert tp.settings.steer_leash in cfg.auto_leash[1]
+    free = slicer.slice_field(disk, replace(tp.settings, method=tp.settings.method, steer_leash=math.inf))
+    err = [pq.layer_quality(disk, t.layers[0], D)["mean_angle_error_deg"] for t in (tp, free)]
+    assert err[0] < err[1] - 0.3
+    strip_cfg = slicer.slice_field(_uniform(box(0, 0, 4, 2)), cfg).settings
+    assert strip_cfg.steer_leash == math.inf  # lines along a uniform director never reach the limit
+
+
+def _disc(r):
+    from shapely.geometry import Point
+
+    return Point(0, 0).buffer(r, 128)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from fabkit.errors import SpecError
@@ -42,6 +43,14 @@ class Settings:
         hi=45,
         unit="deg",
         doc="largest turn off the director for spacing control (0: pure streamlines)",
+    )
+    steer_leash: float = setting(
+        0.0,
+        lo=0,
+        hi=100,
+        doc="the spacing control's turns move a line at most this many line widths to either side of its "
+        "streamline (0: no limit; method auto then tries 1 and 1.25 where over a quarter of the line "
+        "length runs at steer_max, and keeps the lowest angle error within 8 % of the lowest objective)",
     )
     stride: int = setting(
         8, lo=1, hi=64, doc="interleaved batches of interface seeds (each path steered against its neighbour)"
@@ -152,6 +161,7 @@ def slice_settings(settings: Settings, print_settings):
         min_length=tp.min_length_widths * d,
         tolerance=tp.tolerance,
         steer_max=tp.steer_max,
+        steer_leash=tp.steer_leash if tp.steer_leash > 0 else math.inf,
         stride=tp.stride,
         edge=tp.edge,
         test=tp.test,

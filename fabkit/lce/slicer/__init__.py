@@ -22,7 +22,11 @@ Method (farthest-point streamline placement on a distance raster):
   with the front ending its lines by that width (`auto_candidates`), and keeps the settings whose
   layers have the lowest Vector Slicer objective (`_first_layer`), then tries those settings
   `tightened` (a higher steering gain, no turn where a line is squeezed between two paths, the gaps
-  filled) and keeps that where it scores lower; the other layers use them;
+  filled) and keeps that where it scores lower; where over a quarter of the kept layer's length runs
+  at the turn limit (a splaying director: each line held at the spacing of its tilted neighbour
+  inherits the tilt) it tries them with the turns on a leash (`steer_leash`: a line moves at most
+  that far off its streamline) and keeps, of those within `auto_margin` of the lowest objective, the
+  lowest mean angle error; the other layers use them;
 - with `end_reach` > 0 every open line end is then moved along its line, traced on along the
   director or trimmed back, to where the layer's Vector Slicer terms 5 h^2 + o^2 are lowest on a
   count raster of the printed bands (a gap cell weighted `end_gap_weight` more), never opening a
@@ -43,6 +47,7 @@ Lengths in mm, angles in radians.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, replace
 
@@ -100,6 +105,7 @@ class SliceSettings:
     max_seeds: int = 400  # seeds traced per round (the farthest ones)
     steer_gain: float = 2.0  # turn (rad) per relative spacing error
     steer_squeezed: bool = False  # no turn between two paths less than 2 d apart together
+    steer_leash: float = math.inf  # the turns move a line at most this many d off its streamline
     block: float = 2.0  # at most one seed per block x block line widths per round
     interface_seeds: bool = True
     every: float = 2.0  # evenly_spaced: candidate seeds every `every` line widths along a parent
@@ -111,6 +117,11 @@ class SliceSettings:
     # method 'auto': the picked settings tried again with this steering gain and the gaps this many d
     # wide filled (`tightened`), kept when their objective is lower (() : not tried)
     auto_tight: tuple = (6.0, 0.4)
+    # method 'auto': where more than this share of the kept layer's length runs at the turn limit
+    # (above 0.8 steer_max), the same with the turns on each of these leashes (steer_leash); of
+    # those and the kept one, within auto_margin of the lowest objective, the lowest mean angle
+    # error is kept (() : not tried)
+    auto_leash: tuple = (0.25, (1.0, 1.25))
     gap: float = 0.0  # evenly_spaced: a front line also stops where its two neighbours are < gap * d apart
     workers: int = 3  # processes (this one too) for the independent slices (candidates, layers); 1: here
     end_reach: float = 0.0  # line ends moved by up to this many d to lower the objective (`ends`; 0: off)
@@ -220,7 +231,34 @@ def _first_layer(fld, cfg, pool):
         rounds += n
         if score < best[5]:
             best = (score, c, raw, second, (n, start), score)
+    if cfg.auto_leash and best[1].steer_leash == math.inf and cfg.steer_max > 0:
+        share, leashes = cfg.auto_leash
+        if _at_turn_limit(fld, best[2], best[1]) > share:
+            cands = [replace(best[1], steer_leash=x) for x in leashes]
+            tries = [best]
+            for c, (score, raw, n, second, start) in zip(cands, _score_all(fld, cands, cfg, pool)):
+                rounds += n
+                tries.append((score, c, raw, second, (n, start), score))
+            low = min(t[5] for t in tries)  # within the margin of the lowest objective, the angle decides
+            near = [t for t in tries if t[5] * cfg.auto_margin <= low]
+            best = min(near, key=lambda t: _mean_error(fld, t[1], t[2], t[3]))
     return best[1], best[2], rounds, best[3], best[4]
+
+
+def _at_turn_limit(fld, raw, cfg):
+    """The share of the paths' length more than 0.8 steer_max off the director."""
+    from fabkit.lce.path_quality import angle_errors
+
+    dl, err = angle_errors(fld, raw, 0.25 * cfg.line_width)
+    return float(dl[err > 0.8 * cfg.steer_max].sum() / max(dl.sum(), 1e-300))
+
+
+def _mean_error(fld, cfg, raw, second):
+    """The length-weighted mean angle error of the first layer's paths and the second's (or None)."""
+    from fabkit.lce.path_quality import angle_errors
+
+    dl, err = angle_errors(fld, raw + (list(second[0]) if second is not None else []), 0.25 * cfg.line_width)
+    return float((dl * err).sum() / max(dl.sum(), 1e-300))
 
 
 def tightened(cfg):

@@ -37,7 +37,7 @@ class Canvas:
         self.ras = DistanceRaster(poly.bounds, cfg.grid * d, cfg.reach * d)
         self.X, self.Y, self.inside, self.db = outline_distance(self.ras, poly, d)
         self.max_length = 2.0 * fld.domain.length
-        steer = Steer(self.ras, d, cfg.steer_gain, cfg.steer_max, cfg.steer_squeezed)
+        steer = Steer(self.ras, d, cfg.steer_gain, cfg.steer_max, cfg.steer_squeezed, cfg.steer_leash * d)
         self.steer = steer if cfg.steer_max > 0 else None
         self.paths = []
 

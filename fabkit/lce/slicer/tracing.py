@@ -109,13 +109,17 @@ class Steer:
     clip(gain (target - D) / target, +-max_turn) away from it, only where the nearest path lies to the
     side (not ahead) and within the raster's cutoff (`raster`: a DistanceRaster). With `squeezed`, no
     turn where the paths on both sides are nearer than 2 target together: anywhere between them the
-    line overlaps both by the same width in all, so a turn there only adds angle error."""
+    line overlaps both by the same width in all, so a turn there only adds angle error. The turns move
+    a line at most `leash` (mm) to either side of its streamline in all: where the director splays,
+    a line held at the spacing of a neighbour that is itself held so inherits its tilt, and a fan of
+    such lines runs at the turn limit along its whole length, as far apart as untilted lines."""
 
     raster: object
     target: float
     gain: float
     max_turn: float
     squeezed: bool = False
+    leash: float = math.inf
 
 
 @dataclass(frozen=True)
@@ -261,7 +265,7 @@ def halts(halt, p):
 
 
 @njit(cache=True)
-def _steered(SD, x0, y0, h, target, gain, max_turn, near, squeezed, x, y, dx, dy):
+def _steered(SD, x0, y0, h, target, gain, max_turn, near, squeezed, leash, drift, x, y, dx, dy):
     """The step (dx, dy) from (x, y) turned toward the distance `target` from the nearest accepted path
     (`Steer`): only where that path lies to the side (not ahead) and within the cutoff (`near`)."""
     D = _sample(SD, x0, y0, h, x, y)
@@ -283,6 +287,10 @@ def _steered(SD, x0, y0, h, target, gain, max_turn, near, squeezed, x, y, dx, dy
         return dx, dy
     a = min(max(gain * (target - D) / target, -max_turn), max_turn)
     ca, sa = math.cos(a), math.sin(a)
+    if leash < math.inf:  # the sideways move so far (`drift`, left positive) kept within +-leash
+        side = 1.0 if px * -uy + py * ux >= 0 else -1.0
+        sa = min(max(sa * side, (-leash - drift) / L), (leash - drift) / L) * side
+        ca = math.sqrt(1.0 - sa * sa)
     return (ca * ux + sa * (px / gn)) * L, (ca * uy + sa * (py / gn)) * L
 
 
@@ -305,14 +313,14 @@ def _onto_outline(edges, start, ey0, einv, x, y, cx, cy, h):
 @njit(cache=True)
 def _lane(
     out, x, y, tx, ty, h, nmax, N, nj0, ni0, per_mm, edges, start, ey0, einv,
-    steer, SD, sx0, sy0, sh, target, gain, max_turn, near, squeezed,
+    steer, SD, sx0, sy0, sh, target, gain, max_turn, near, squeezed, leash,
     halt, HD, hx0, hy0, hh, limit, gap, test, d,
 ):
     """Integrate one lane from (x, y) (out[0]) continuing (tx, ty), at most nmax steps; writes the
     points to out (room for nmax + 1) and returns (points, closed: whether it came back to its seed)."""
     half, w = 0.5 * h, h / 6.0
     sx, sy = x, y
-    travelled = 0.0
+    travelled = drift = 0.0  # drift: the turns' sideways move so far (left positive)
     n = 1
     for _ in range(nmax):
         c1, s1 = _director(N, nj0, ni0, per_mm, x, y, tx, ty)
@@ -322,7 +330,12 @@ def _lane(
         dx = w * (c1 + 2 * c2 + 2 * c3 + c4)
         dy = w * (s1 + 2 * s2 + 2 * s3 + s4)
         if steer:
-            dx, dy = _steered(SD, sx0, sy0, sh, target, gain, max_turn, near, squeezed, x, y, dx, dy)
+            ex, ey = dx, dy
+            dx, dy = _steered(
+                SD, sx0, sy0, sh, target, gain, max_turn, near, squeezed, leash, drift, x, y, dx, dy
+            )
+            if leash < math.inf:
+                drift += (ex * dy - ey * dx) / max(math.sqrt(ex * ex + ey * ey), 1e-300)
         xn, yn = x + dx, y + dy
         out_ = not _inside(edges, start, ey0, einv, xn, yn)
         if out_:  # leaving (or undefined): end on the outline along the Euler direction
@@ -349,7 +362,7 @@ def _lane(
 @njit(cache=True)
 def _lanes(
     buf, ends, closed, k0, P, T, running, h, nmax, N, nj0, ni0, per_mm, edges, start, ey0, einv,
-    steer, SD, sx0, sy0, sh, target, gain, max_turn, near, squeezed,
+    steer, SD, sx0, sy0, sh, target, gain, max_turn, near, squeezed, leash,
     halt, HD, hx0, hy0, hh, limit, gap, test, d,
 ):
     """Lanes k0, k0 + 1, ... one after the other into buf (lane k ends before buf[ends[k]]) while a
@@ -364,7 +377,7 @@ def _lanes(
             n, closed[k] = _lane(
                 buf[pos:], P[k, 0], P[k, 1], T[k, 0], T[k, 1], h, nmax, N, nj0, ni0, per_mm,
                 edges, start, ey0, einv,
-                steer, SD, sx0, sy0, sh, target, gain, max_turn, near, squeezed,
+                steer, SD, sx0, sy0, sh, target, gain, max_turn, near, squeezed, leash,
                 halt, HD, hx0, hy0, hh, limit, gap, test, d,
             )
         pos += n
@@ -407,6 +420,7 @@ def trace(field, poly, seeds, step, max_length, steer=None, halt=None, untraced=
             buf, ends, closed, k, both, t0, running, step, nmax,
             tab.n, tab.j0, tab.i0, tab.per_mm, ol.edges, ol.start, ol.y0, ol.inv_h,
             steer is not None, SD, sx0, sy0, sh, st.target, st.gain, st.max_turn, near, st.squeezed,
+            st.leash,
             halt is not None, HD, hx0, hy0, hh, ht.limit, ht.gap, ht.test, ht.d,
         )
         lanes += [buf[(ends[j - 1] if j > k else 0) : ends[j]] for j in range(k, k1)]

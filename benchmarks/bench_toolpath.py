@@ -206,7 +206,9 @@ def stack_row(name, fld, layers=4, **kw):
     n_in = inside.sum()
     cov = [np.sum(inside & (c >= 1)) / n_in for c, _ in cells]
     ovl = [np.sum(inside & (c >= 2)) / n_in for c, _ in cells]
-    empty_all = np.sum(inside & np.logical_and.reduce([c == 0 for c, _ in cells])) / n_in
+    empty = inside & np.logical_and.reduce([c == 0 for c, _ in cells])
+    empty_all = np.sum(empty) / n_in
+    depth = empty_depth(fld.domain, empty, D / 10)
     over_all = np.sum(inside & np.logical_and.reduce([c >= 2 for c, _ in cells])) / n_in
     me, _, o10 = angle_figures(fld, tp.layers[0])
     obj = np.mean([vs_objective(c, o, fld, lay) for c, o, lay in zip(cov, ovl, tp.layers)])
@@ -214,14 +216,29 @@ def stack_row(name, fld, layers=4, **kw):
     line = (
         f"{name:<32} {sec:7.2f} {100 * np.mean(cov):7.2f} {100 * np.mean(ovl):7.2f} {me:6.2f} "
         f"{100 * o10:6.2f} {len(tp.layers[0]):5d} {travel:7.1f} {obj:8.5f} {100 * empty_all:7.2f} "
-        f"{100 * over_all:7.2f}"
+        f"{100 * over_all:7.2f} {1000 * depth:7.1f}"
     )
     return line, tp
 
 
+def empty_depth(domain, mask, cell):
+    """Median distance (mm) from the outline of the cells in `mask` (raster_cells' grid); NaN if none."""
+    import shapely
+
+    if not mask.any():
+        return float("nan")
+    x0, y0, x1, y1 = domain.bounds
+    x0 -= cell / 3
+    y0 -= cell / 3
+    nx = int((x1 - x0) / cell) + 2
+    k = np.flatnonzero(mask)
+    pts = shapely.points(x0 + (k % nx) * cell, y0 + (k // nx) * cell)
+    return float(np.median(shapely.distance(domain.boundary, pts)))
+
+
 STACK_HEAD = (
     f"{'case':<32} {'s/layer':>7} {'cover%':>7} {'ovl%':>7} {'err':>6} {'>10%':>6} {'paths':>5} "
-    f"{'travel':>7} {'VS obj':>8} {'empty4%':>7} {'ovl4%':>7}"
+    f"{'travel':>7} {'VS obj':>8} {'empty4%':>7} {'ovl4%':>7} {'e4 um':>7}"
 )
 
 # Vector Slicer's own figures on these patterns (the issue's anchors, measured with an independent
@@ -286,7 +303,8 @@ def pattern_fields():
 def patterns_table(cases=None, alternate=False, other=True, **kw):
     """Every pattern, 4 staggered layers: the default (method auto, the method it picked named) and
     the other method, Vector Slicer's figures below where known, measured with this file's
-    rasteriser (cover, overlap, VS objective: per-layer means); `alternate`: also layer_mode
+    rasteriser (cover, overlap, VS objective: per-layer means; e4 um: the median distance from the
+    outline of the area empty in all layers); `alternate`: also layer_mode
     alternate with the default method; `other` False: the default only; `kw`: toolpath settings for
     every row."""
     print("\nevery pattern, 4 layers at 0.20 mm (own rasteriser; err, >10 %, paths, travel: layer 1)")

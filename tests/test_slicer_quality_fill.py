@@ -132,6 +132,9 @@ def test_the_leash_bounds_how_far_the_turns_move_a_line():
         y = drift(leash)
         assert y.min() >= -1e-12 and y.max() <= leash + 1e-12
         assert y.max() == pytest.approx(leash, rel=1e-6)  # the whole leash used, no more
+    # the recipe key (line widths; 0: none) reaches the slicer
+    assert slice_settings(D, steer_leash=1.5).steer_leash == 1.5
+    assert slice_settings(D).steer_leash == math.inf
 
 
 def test_auto_tries_the_leash_only_where_lines_run_at_the_turn_limit(monkeypatch):

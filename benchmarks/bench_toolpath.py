@@ -286,9 +286,30 @@ def uniform_rectangle(deg=30.0):
     return DirectorField(box(0, 0, 20, 10), lambda x, y: np.full(np.broadcast(x, y).shape, math.radians(deg)))
 
 
+def analytic_disk(kind, radius=5.0):
+    """A disk (r = `radius`, centred on the origin) with the director of a -1/2 defect (psi = -phi/2)
+    or a spiral (psi = phi + 45 deg: splay and bend alike)."""
+    from shapely.geometry import Point
+
+    from fabkit.lce.field import DirectorField
+
+    turn = {"minus_half": lambda phi: -0.5 * phi, "spiral45": lambda phi: phi + math.pi / 4}[kind]
+    return DirectorField(Point(0, 0).buffer(radius, 256), lambda x, y: turn(np.arctan2(y, x)))
+
+
+def fan_rectangle():
+    """A 12 x 8 mm rectangle whose director fans out from a point 3 mm before its short side."""
+    from shapely.geometry import box
+
+    from fabkit.lce.field import DirectorField
+
+    return DirectorField(box(0, -4, 12, 4), lambda x, y: np.arctan2(y, np.asarray(x) + 3.0))
+
+
 def pattern_fields():
     """(name, field maker): the strips, the gripper, the imported disks and cross, and shapes no
-    setting was tuned on (a smaller radial disk, a uniform 30 deg rectangle, strips of other sizes)."""
+    setting was tuned on (a smaller radial disk, a uniform 30 deg rectangle, strips of other sizes,
+    a -1/2 defect, a spiral and a fan)."""
     fields = [(c, lambda c=c: strip(c)) for c in ("S+", "S-", "A+", "A-")]
     fields.append(("gripper", gripper_field))
     fields += [(k, lambda k=k: imported(k)) for k in ("radial", "azimuthal", "defect_half", "cross")]
@@ -297,6 +318,8 @@ def pattern_fields():
     # strips of other widths and lengths (flank width w, length L in mm)
     for cls, w, length in (("S+", 8.0, 24.0), ("S-", 3.0, 15.0), ("A+", 3.0, 20.0), ("A+", 6.0, 15.0)):
         fields.append((f"{cls}_w{w:g}_L{length:g}", lambda c=cls, w=w, n=length: strip(c, w, n)))
+    fields += [(k, lambda k=k: analytic_disk(k)) for k in ("minus_half", "spiral45")]
+    fields.append(("fan", fan_rectangle))
     return fields
 
 

@@ -16,6 +16,7 @@ runtime-against-error table over the slicer's resolution settings (step, grid, t
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import tempfile
@@ -357,11 +358,12 @@ def tradeoff_table(cases=None):
     """The gap-against-overlap trade-off of the line ends, per pattern, measured with this file's
     rasteriser: layer 1 as method auto places it without the end pass, then its ends moved by the
     objective with the gain of a gap cell closed scaled by RATIO against the cost of an overlap cell
-    made (trims may open gaps; reach 3 line widths; the ends slide along the inset outline as the
-    slicer's do): the curve those points trace, its lowest objective, and the default end pass (reach
-    1.5, no trim opening a gap) inside the inset outline and run on to the outline (end_overhang)."""
+    made (trims may open gaps; reach 3 line widths; the ends reach as far past the outline and slide
+    along it as the slicer's do): the curve those points trace, its lowest objective, and the default
+    end pass (reach 1.5, no trim opening a gap) with the printed line reaching 0 (end_overhang_widths
+    0), 0.1 (the default) and 0.5 line widths past the outline."""
     from fabkit.lce.slicer.ends import tune_ends
-    from fabkit.lce.slicer.placement import end_rule
+    from fabkit.lce.slicer.placement import end_bound, end_rule
 
     print("\nline-end trade-off, layer 1 at 0.20 mm (own rasteriser)")
     print(f"{'case':<34} {'cover%':>7} {'ovl%':>7} {'err':>6} {'paths':>5} {'VS obj':>8}")
@@ -371,18 +373,20 @@ def tradeoff_table(cases=None):
         fld = make()
         tp = slicer.slice_field(fld, slice_settings(D, 1, end_reach_widths=0.0))
         cfg, base = tp.settings, tp.layers[0]
-        inset = fld.domain.buffer(-cfg.inset * D)
+        bound = end_bound(fld, cfg)
 
         def ends(poly, reach, **kw):
             return tune_ends(fld, poly, base, D, cfg.step, reach * D, reach * D, cfg.min_length, **kw)
 
-        slide = end_rule(cfg)["slide"]  # the slicer's slide along the inset outline
+        slide = end_rule(cfg)["slide"]  # the slicer's slide along the outline the ends may reach
         rows = [(f"{name} {cfg.method}{' gap' if cfg.gap else ''}, no end pass", base)]
         rows += [
-            (f"  ratio {r:g}", ends(inset, 3.0, ratio=r, keep_cover=False, slide=slide)) for r in TRADE_RATIOS
+            (f"  ratio {r:g}", ends(bound, 3.0, ratio=r, keep_cover=False, slide=slide)) for r in TRADE_RATIOS
         ]
-        rows.append(("  default end pass", ends(inset, 1.5, slide=slide)))
-        rows.append(("  default end pass, end_overhang", ends(fld.domain, 1.5)))
+        for over in (0.0, cfg.end_overhang, 0.5):
+            c = dataclasses.replace(cfg, end_overhang=over)
+            label = f"  default end pass, overhang {over:g}"
+            rows.append((label, ends(end_bound(fld, c), 1.5, slide=end_rule(c)["slide"])))
         best = None
         for label, paths in rows:
             cov, ovl = raster_bands(fld.domain, paths, D, D / 10)

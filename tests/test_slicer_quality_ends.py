@@ -81,19 +81,22 @@ def test_edge_seeds_skip_outline_corners():
     assert len(edge_seeds(_uniform(box(0, 0, 20, 10)), inset, D, math.radians(10))) > 150
 
 
-def test_ends_may_run_on_to_the_outline():
+def test_ends_may_run_on_past_the_outline_by_the_overhang():
     fld = _uniform(box(0, 0, 4, 2), 30.0)
-    cover, points = [], []
-    for overhang in (False, True):
-        cfg = slice_settings(D, method="evenly_spaced", end_overhang=overhang)
+    cover, margins = [], []
+    for overhang in (0.0, 0.1, 0.5):
+        cfg = slice_settings(D, method="evenly_spaced", end_overhang_widths=overhang)
         paths = slicer.slice_field(fld, cfg).layers[0]
         cover.append(pq.layer_quality(fld, paths, D)["coverage"])
-        points.append(np.vstack(paths))
-    # round ends at a slanted outline leave notches; running on to the outline closes most of them
-    assert cover[1] > cover[0] + 0.01
-    for p, margin in zip(points, (0.5 * D - 1e-3, -1e-9)):  # inside the inset outline / the outline
-        x, y = p[:, 0], p[:, 1]
-        assert min(x.min(), y.min(), 4 - x.max(), 2 - y.max()) >= margin
+        x, y = np.vstack(paths).T
+        margins.append(min(x.min(), y.min(), 4 - x.max(), 2 - y.max()))
+    # round ends at a slanted outline leave notches; running on past it closes them, the more the
+    # farther the printed line may reach past it
+    assert cover[0] + 0.003 < cover[1] < cover[2] - 0.003
+    for margin, overhang in zip(margins, (0.0, 0.1, 0.5)):  # the centre lines' nearest approach
+        assert (0.5 - overhang) * D - 1e-3 <= margin
+    assert margins[1] < 0.45 * D and margins[2] < 0.05 * D  # and the ends use that room
+    assert slice_settings(D).end_overhang == 0.1  # the recipe default
 
 
 def test_auto_judges_the_first_two_staggered_layers():

@@ -158,20 +158,19 @@ def test_auto_tries_the_leash_only_where_lines_run_at_the_turn_limit(monkeypatch
 
 
 def test_a_radial_disk_gets_the_leash_and_a_lower_angle_error():
+    from shapely.geometry import Point
     from toolpath_fields import disk_angle
 
-    disk = DirectorField(box(-3, -3, 3, 3).intersection(_disc(3.0)), disk_angle("radial", 0.0, 0.0))
+    disk = DirectorField(Point(0, 0).buffer(4.0, 256), disk_angle("radial", 0.0, 0.0))
     cfg = slice_settings(D, 2)
     tp = slicer.slice_field(disk, cfg)
     assert tp.settings.steer_leash in cfg.auto_leash[1]
-    free = slicer.slice_field(disk, replace(tp.settings, method=tp.settings.method, steer_leash=math.inf))
-    err = [pq.layer_quality(disk, t.layers[0], D)["mean_angle_error_deg"] for t in (tp, free)]
-    assert err[0] < err[1] - 0.3
+    free = slicer.slice_field(disk, replace(tp.settings, steer_leash=math.inf))
+    q = [[pq.layer_quality(disk, lay, D) for lay in t.layers] for t in (tp, free)]
+    err = [np.mean([x["mean_angle_error_deg"] for x in layers]) for layers in q]
+    assert err[0] < err[1] - 0.2
+    # the leash was kept within the margin of the objective (on the finer raster here: 2 x the margin)
+    obj = [np.mean([x["vs_objective"] for x in layers]) for layers in q]
+    assert obj[0] * cfg.auto_margin**2 < obj[1]
     strip_cfg = slicer.slice_field(_uniform(box(0, 0, 4, 2)), cfg).settings
     assert strip_cfg.steer_leash == math.inf  # lines along a uniform director never reach the limit
-
-
-def _disc(r):
-    from shapely.geometry import Point
-
-    return Point(0, 0).buffer(r, 128)

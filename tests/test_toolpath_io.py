@@ -146,6 +146,7 @@ def test_stage_evenly_spaced_method(tmp_path):
         front_seed=0.95,
         ramp=10.0,
         end_reach=1.5,
+        end_overhang=0.1,
     )
     ref = slicer.slice_field(fld, by_hand)
     assert all(np.array_equal(a, b) for a, b in zip(res.data.layers[0], ref.layers[0]))

@@ -2,6 +2,7 @@
 pruning, ordering, layer modes, errors."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -101,10 +102,13 @@ def test_strip_paths_follow_director_and_keep_spacing(steer):
     assert q["mean_angle_error_deg"] < (0.6 if steer == 0 else steer)
     dl, err = pq.angle_errors(f, paths, 0.05)
     assert np.degrees(err).max() < steer + 5.0
-    # no two different paths closer than the stop distance (raster interpolation slack)
-    assert _min_gap(paths, d) > 0.85 * 0.55 * d
-    # all centre lines inside the outline inset by half a line width, none shorter than the pruning length
-    inset = f.domain.buffer(-0.5 * d + 1e-6)
+    # no two different paths closer than the stop distance (raster interpolation slack), but where the
+    # ends pass runs an end on into the wedge beside another
+    assert _min_gap(paths, d) > 0.4 * d
+    assert _min_gap(slicer.slice_field(f, replace(tp.settings, end_reach=0.0)).layers[0], d) > 0.85 * 0.55 * d
+    # all centre lines inside the outline inset by half a line width less the ends' overhang, none
+    # shorter than the pruning length
+    inset = f.domain.buffer(-(0.5 - tp.settings.end_overhang) * d + 1e-6)
     assert all(shapely.contains_xy(inset, p[:, 0], p[:, 1]).all() for p in paths)
     assert min(slicer.path_length(p) for p in paths) >= 3 * d - 1e-9
 
@@ -188,9 +192,8 @@ def test_front_places_each_line_one_spacing_beside_its_parent():
         (np.array([[0.0, 1.5], [6.0, 1.5]]),),
     )
     d = 0.2
-    paths = slicer.slice_field(f, slice_settings(d, method="evenly_spaced", edge=0.0, steer_max=0.0)).layers[
-        0
-    ]
+    cfg = slice_settings(d, method="evenly_spaced", edge=0.0, steer_max=0.0, end_overhang_widths=0.0)
+    paths = slicer.slice_field(f, cfg).layers[0]  # no overhang: the lines end on the inset outline
     ys = np.sort([p[:, 1].mean() for p in paths])
     assert all(np.ptp(p[:, 1]) < 1e-9 for p in paths)
     k = np.round((ys - 1.5) / d)
@@ -238,7 +241,7 @@ def test_front_on_strip_follows_director_and_keeps_spacing(starts):
     # pure streamlines: only the RK4 and simplification error is left
     assert q["mean_angle_error_deg"] < 0.7
     assert _min_gap(paths, d) > 0.85 * 0.55 * d
-    inset = f.domain.buffer(-0.5 * d + 1e-6)
+    inset = f.domain.buffer(-(0.5 - front.end_overhang) * d + 1e-6)
     assert all(shapely.contains_xy(inset, p[:, 0], p[:, 1]).all() for p in paths)
     assert min(slicer.path_length(p) for p in paths) >= 3 * d - 1e-9
     again = slicer.slice_field(f, front).layers[0]

@@ -90,10 +90,13 @@ class Settings:
         doc="move every open line end along its line by up to this many line widths (traced on along "
         "the director or trimmed back) to where the layer's Vector Slicer objective is lowest (0: off)",
     )
-    end_overhang: bool = setting(
-        False,
-        doc="those ends may run on to the outline itself (the printed tip then reaches half a line width "
-        "past it), closing the notches that round line ends leave along the edge",
+    end_overhang_widths: float = setting(
+        0.1,
+        lo=0,
+        hi=0.5,
+        doc="those ends may run on until the printed line reaches this many line widths past the outline, "
+        "closing most of the notches that round line ends leave along the edge (0: the line ends on the "
+        "outline; 0.5: its centre line may reach the outline, and the ends no longer run on beside it)",
     )
     end_gap_weight: float = setting(
         1.0,
@@ -170,7 +173,7 @@ def slice_settings(settings: Settings, print_settings):
         front_seed=tp.front_seed,
         ramp=tp.spiral_ramp_widths,
         end_reach=tp.end_reach_widths,
-        end_overhang=tp.end_overhang,
+        end_overhang=tp.end_overhang_widths,
         end_gap_weight=tp.end_gap_weight,
     )
 

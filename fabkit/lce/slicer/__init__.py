@@ -30,8 +30,9 @@ Method (farthest-point streamline placement on a distance raster):
 - with `end_reach` > 0 every open line end is then moved along its line, traced on along the
   director or trimmed back, to where the layer's Vector Slicer terms 5 h^2 + o^2 are lowest on a
   count raster of the printed bands (a gap cell weighted `end_gap_weight` more), never opening a
-  gap; an end meeting the inset outline where the director runs within `edge` of it may run on
-  beside the outline, until within `stop * d` of another path -- `ends`;
+  gap, as far as the printed line reaches `end_overhang` line widths past the outline (closing the
+  notches round ends leave along it); an end meeting that bound where the director runs within
+  `edge` of it may run on beside it, until within `stop * d` of another path -- `ends`;
 - with `fill_width` > 0 the gaps still at least that many line widths wide then get short
   streamlines, each kept when the gap it covers outweighs the overlap it makes -- `fill`;
 - paths are simplified (Douglas-Peucker, `tolerance`) and ordered greedily by nearest end, with
@@ -41,8 +42,9 @@ Method (farthest-point streamline placement on a distance raster):
   staggered layers) run in up to `workers` forked processes, with the same results as in one
   process (one process when forking is not possible or not worth it) -- `workers`.
 Paths are centre lines inside the outline inset by half a line width, so the printed line ends
-on the outline. Everything is deterministic (no random seeds; ties broken by raster index).
-Lengths in mm, angles in radians.
+on the outline; only the ends pass may print a line end up to `end_overhang` line widths past it.
+Everything is deterministic (no random seeds; ties broken by raster index). Lengths in mm, angles
+in radians.
 """
 
 from __future__ import annotations
@@ -125,7 +127,7 @@ class SliceSettings:
     gap: float = 0.0  # evenly_spaced: a front line also stops where its two neighbours are < gap * d apart
     workers: int = 3  # processes (this one too) for the independent slices (candidates, layers); 1: here
     end_reach: float = 0.0  # line ends moved by up to this many d to lower the objective (`ends`; 0: off)
-    end_overhang: bool = False  # those ends may reach the outline itself (the printed tip past it by d/2)
+    end_overhang: float = 0.0  # those ends may print up to this many d past the outline (0.5: centre on it)
     end_gap_weight: float = 1.0  # a gap cell closed counts this much over the objective's (`ends`, `fill`)
     fill_width: float = 0.0  # gaps at least this many d wide get short lines (`fill`; 0: off)
     fill_length: float = 1.0  # those lines at least this many d long

@@ -205,13 +205,28 @@ def _fill_gaps(fld, canvas, cfg):
 
 def _tuned(fld, canvas, cfg, paths, min_length, which=None):
     """`paths` with their ends (those of `which`, default all) moved by the ends pass
-    (`ends.tune_ends`, by `end_rule`), up to `end_reach` line widths, inside the inset outline or,
-    with `end_overhang`, the outline itself."""
+    (`ends.tune_ends`, by `end_rule`), up to `end_reach` line widths, inside `end_bound`."""
     reach = cfg.end_reach * cfg.line_width
-    bound = fld.domain if cfg.end_overhang else canvas.poly
+    bound = end_bound(fld, cfg, canvas.poly)
     return tune_ends(
         fld, bound, paths, cfg.line_width, cfg.step, reach, reach, min_length, which=which, **end_rule(cfg)
     )
+
+
+def end_bound(fld, cfg, inset=None):
+    """Where the ends pass may take the line ends: the outline inset so that the printed line reaches
+    at most `end_overhang` line widths past it (`inset`: the slicer's inset outline, when the ends
+    reach no farther than it; 0.5: the outline itself)."""
+    import shapely
+
+    d, over = cfg.line_width, cfg.end_overhang
+    if over >= 0.5:
+        return fld.domain
+    if over <= 0 and inset is not None:
+        return inset
+    bound = fld.domain.buffer(-(0.5 - over) * d)
+    shapely.prepare(bound)
+    return bound
 
 
 def end_rule(cfg):
@@ -219,9 +234,9 @@ def end_rule(cfg):
     times its share of the objective; line ends run on along the inset outline (`ends._slide`) up to
     `edge` between director and outline (the angle at which a line is taken to follow the outline),
     until within `stop` line widths of another path; never when the ends may reach the outline itself
-    (they cover the edge that way) nor for pure streamlines (`steer_max` 0: no line leaves the
-    director)."""
-    off = cfg.end_overhang or cfg.steer_max <= 0 or cfg.edge <= 0
+    (`end_overhang` 0.5: they cover the edge that way) nor for pure streamlines (`steer_max` 0: no
+    line leaves the director)."""
+    off = cfg.end_overhang >= 0.5 or cfg.steer_max <= 0 or cfg.edge <= 0
     return {"ratio": cfg.end_gap_weight, "slide": () if off else (cfg.edge, cfg.stop * cfg.line_width)}
 
 

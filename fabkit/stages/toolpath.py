@@ -50,7 +50,7 @@ class Settings:
         hi=100,
         doc="the spacing control's turns move a line at most this many line widths to either side of its "
         "streamline (0: no limit; method auto then tries 1 and 1.25 where over a quarter of the line "
-        "length runs at steer_max, and keeps the lowest angle error within 8 % of the lowest objective)",
+        "length runs at steer_max, and keeps the lowest angle error within 9 % of the lowest objective)",
     )
     stride: int = setting(
         8, lo=1, hi=64, doc="interleaved batches of interface seeds (each path steered against its neighbour)"

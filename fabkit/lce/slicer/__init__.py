@@ -214,7 +214,8 @@ def _first_layer(fld, cfg, pool):
     widths; the mean of both layers); a tie keeps the first. The front ending its lines by the gap
     width must score below `auto_margin` of the others: the coarse raster does not show all the
     overlap its ends stack through the layers. The one kept is then sliced again `tightened` and
-    replaced when that scores lower (`auto_tight`)."""
+    replaced when that scores lower (`auto_tight`), and, where its lines run at the turn limit, on
+    each leash of `auto_leash` (`_at_turn_limit`, `_mean_error`)."""
     if cfg.method != "auto":
         raw, rounds, start = place_from(fld, cfg)
         return cfg, raw, rounds, None, (rounds, start)

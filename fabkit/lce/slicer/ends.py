@@ -8,7 +8,7 @@ each end is judged by the cells it would cover: a cell no other path covers is a
 10 h per cell, the derivative of 5 h^2), a cell another path covers already is an overlap made (cost
 2 o per cell; h and o are the layer's, at least 0.2 % and 1 %), so where a gap costs more than an
 overlap an end runs further into its wedge than the stop rule lets it. The ends are traced on inside
-the polygon given: the inset outline, or the outline itself (the printed tip then past it by d/2).
+the polygon given: the inset outline, or one inset less (the printed tip then past the outline).
 An end is never trimmed back past a cell that only it covers: a trim only takes overlap away.
 The ends are taken one after the other (count raster updated), both ends of each path in path order.
 Where a streamline meets the outline at a grazing angle (the director turning along it) an end may also

@@ -231,7 +231,7 @@ def end_bound(fld, cfg, inset=None):
 
 def end_rule(cfg):
     """The ends pass's weighing and slide (`ends.tune_ends`): a gap cell closed counts `end_gap_weight`
-    times its share of the objective; line ends run on along the inset outline (`ends._slide`) up to
+    times its share of the objective; line ends run on along `end_bound` (`ends._slide`) up to
     `edge` between director and outline (the angle at which a line is taken to follow the outline),
     until within `stop` line widths of another path; never when the ends may reach the outline itself
     (`end_overhang` 0.5: they cover the edge that way) nor for pure streamlines (`steer_max` 0: no

@@ -267,7 +267,8 @@ def halts(halt, p):
 @njit(cache=True)
 def _steered(SD, x0, y0, h, target, gain, max_turn, near, squeezed, leash, drift, x, y, dx, dy):
     """The step (dx, dy) from (x, y) turned toward the distance `target` from the nearest accepted path
-    (`Steer`): only where that path lies to the side (not ahead) and within the cutoff (`near`)."""
+    (`Steer`): only where that path lies to the side (not ahead) and within the cutoff (`near`), and
+    no farther than keeps the lane's sideways move so far (`drift`) within +-`leash`."""
     D = _sample(SD, x0, y0, h, x, y)
     if not D < near:
         return dx, dy

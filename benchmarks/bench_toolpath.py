@@ -217,9 +217,14 @@ def stack_row(name, fld, layers=4, **kw):
     line = (
         f"{name:<32} {sec:7.2f} {100 * np.mean(cov):7.2f} {100 * np.mean(ovl):7.2f} {me:6.2f} "
         f"{100 * o10:6.2f} {len(tp.layers[0]):5d} {travel:7.1f} {obj:8.5f} {100 * empty_all:7.2f} "
-        f"{100 * over_all:7.2f} {1000 * depth:7.1f}"
+        f"{100 * over_all:7.2f} {1000 * depth:7.1f} {_leash(tp.settings):>6}"
     )
     return line, tp
+
+
+def _leash(cfg):
+    """The steering leash the slice used, in line widths ('-': none)."""
+    return "-" if cfg.steer_leash == math.inf else f"{cfg.steer_leash:g}"
 
 
 def empty_depth(domain, mask, cell):
@@ -239,7 +244,7 @@ def empty_depth(domain, mask, cell):
 
 STACK_HEAD = (
     f"{'case':<32} {'s/layer':>7} {'cover%':>7} {'ovl%':>7} {'err':>6} {'>10%':>6} {'paths':>5} "
-    f"{'travel':>7} {'VS obj':>8} {'empty4%':>7} {'ovl4%':>7} {'e4 um':>7}"
+    f"{'travel':>7} {'VS obj':>8} {'empty4%':>7} {'ovl4%':>7} {'e4 um':>7} {'leash':>6}"
 )
 
 # Vector Slicer's own figures on these patterns (the issue's anchors, measured with an independent
@@ -328,9 +333,9 @@ def patterns_table(cases=None, alternate=False, other=True, **kw):
     """Every pattern, 4 staggered layers: the default (method auto, the method it picked named) and
     the other method, Vector Slicer's figures below where known, measured with this file's
     rasteriser (cover, overlap, VS objective: per-layer means; e4 um: the median distance from the
-    outline of the area empty in all layers); `alternate`: also layer_mode
-    alternate with the default method; `other` False: the default only; `kw`: toolpath settings for
-    every row."""
+    outline of the area empty in all layers; leash: the steering leash kept, in line widths);
+    `alternate`: also layer_mode alternate with the default method; `other` False: the default only;
+    `kw`: toolpath settings for every row."""
     print("\nevery pattern, 4 layers at 0.20 mm (own rasteriser; err, >10 %, paths, travel: layer 1)")
     if kw:
         print(f"settings: {kw}")

@@ -144,7 +144,9 @@ def test_inhomogeneous_solver_reproduces_homogeneous_closed_forms(hinge, cls):
     r = eq.inhomogeneous(kg1, kg2, 3.0, 5.0, 20.0, model, 0.05, mat, n=31, kappa0=1.7 * h.kappa, **kw)
     assert r.success, r.message
     np.testing.assert_allclose(r.kappa, h.kappa, rtol=1e-5)
-    assert np.max(np.abs(r.tau)) < 1e-7 * h.kappa  # torsion-free
+    # torsion-free: an energy minimum fixes kappa to about sqrt(eps) of itself, and tau, its
+    # derivative along the seam, to a few 1e-7 (L-BFGS-B stops where the energy stops falling)
+    assert np.max(np.abs(r.tau)) < 1e-6 * h.kappa
     np.testing.assert_allclose(
         r.energy / 20.0,
         h.energy_density,

@@ -1,6 +1,7 @@
 """The shape stage: the relaxed ridge of an LCE fold, the locked equilibrium held on the kinematic bound."""
 
 import json
+import re
 
 import numpy as np
 from cli_helpers import GOOD, ROOT, run_cli, write  # noqa: F401
@@ -88,5 +89,8 @@ def test_rulings_that_cannot_reach_the_free_edge_are_refused(tmp_path, capsys):
     code, _, err = run_cli([*args, "--set", "fold.flanks.0.width=13", "--set", "shape.plot=false"], capsys)
     assert code == 2 and len(err.strip().splitlines()) == 1, err
     assert "fold.flanks.0.width" in err and "flank 1's rulings cannot reach its free edge" in err
-    assert "widest admissible 2.58" in err
+    # the narrowest reach of the rulings at this far state moves in its third digit with the seam
+    # nodes (2.587-2.592 mm at 201-401) and the energy minimiser's last steps (2.58x with scipy < 1.15)
+    widest = float(re.search(r"widest admissible ([0-9.]+) mm", err).group(1))
+    assert 2.55 < widest < 2.63
     assert not (tmp_path / "paper_torsion").exists()

@@ -115,8 +115,12 @@ def test_auto_judges_the_first_two_staggered_layers():
         objective = [pq.layer_quality(f, lay, d, 0.25)["vs_objective"] for lay in tp.layers]
         score.append(np.mean(objective) / handicap)
     best = cands[int(np.argmin(score))]
-    # the picked candidate, or its tighter variant where that scores lower
-    assert auto.settings in (best, slicer.tightened(best))
+    # the picked candidate, or its tighter variant where that scores lower, either on a leash where
+    # auto tried one (test_slicer_quality_fill)
+    assert replace(auto.settings, steer_leash=math.inf) in (best, slicer.tightened(best))
+    again = slicer.slice_field(f, auto.settings)  # the layers auto kept are those of its settings
+    for a, b in zip(auto.layers, again.layers):
+        assert len(a) == len(b) and all(np.array_equal(p, q) for p, q in zip(a, b))
 
 
 def _grazing(deg=5.0):

@@ -130,7 +130,7 @@ def test_stage_evenly_spaced_method(tmp_path):
     by_hand = slicer.SliceSettings(
         line_width=0.25,
         layers=2,
-        layer_mode="alternate",
+        layer_mode="stagger",
         method="evenly_spaced",
         step=0.05,
         grid=0.25,
@@ -147,9 +147,11 @@ def test_stage_evenly_spaced_method(tmp_path):
         ramp=10.0,
         end_reach=1.5,
         end_overhang=0.1,
+        through_gap_weight=3.0,
     )
     ref = slicer.slice_field(fld, by_hand)
-    assert all(np.array_equal(a, b) for a, b in zip(res.data.layers[0], ref.layers[0]))
+    assert [len(lay) for lay in res.data.layers] == [len(lay) for lay in ref.layers]
+    assert all(np.array_equal(a, b) for x, y in zip(res.data.layers, ref.layers) for a, b in zip(x, y))
     with pytest.raises(SpecError, match="method"):
         _recipe(method="spiral")
 

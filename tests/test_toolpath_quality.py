@@ -2,6 +2,7 @@
 objective on a hand case."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -35,13 +36,15 @@ def test_auto_keeps_the_candidate_with_the_lowest_objective():
         score.append(objective[-1] / (cfg.auto_margin if c.gap > 0 else 1.0))
     assert len(set(score)) == 3
     k = int(np.argmin(score))
-    # the candidate scoring lowest, or its tighter variant where that scores lower still
+    # the candidate scoring lowest, or its tighter variant where that scores lower still, either of
+    # them on a leash where auto tried one (test_slicer_quality_fill)
     tight = slicer.tightened(cands[k])
-    assert auto.settings in (cands[k], tight)
+    kept = replace(auto.settings, steer_leash=math.inf)
+    assert kept in (cands[k], tight) and auto.settings.steer_leash in (math.inf, *cfg.auto_leash[1])
     again = slicer.slice_field(f, auto.settings)
     assert all(np.array_equal(a, b) for a, b in zip(auto.layers[0], again.layers[0]))
     tight_objective = pq.layer_quality(f, slicer.slice_field(f, tight).layers[0], d, 0.25)["vs_objective"]
-    assert (auto.settings == tight) == (tight_objective < objective[k])
+    assert (kept == tight) == (tight_objective < objective[k])
     # a gap rule already set: no third candidate
     assert len(slicer.auto_candidates(slice_settings(d, gap=1.5))) == 2
 

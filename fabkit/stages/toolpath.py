@@ -106,6 +106,14 @@ class Settings:
         "objective, when the line ends are placed and the gaps filled (above 1: more coverage for more "
         "overlap; benchmarks/bench_toolpath.py --tradeoff)",
     )
+    through_gap_weight: float = setting(
+        3.0,
+        lo=0,
+        hi=100,
+        doc="with distinct layers (stagger, shift), the line ends of each layer are placed once more with "
+        "a gap cell that is empty in every other layer gaining 1 + this many times as much: a hole through "
+        "the whole sheet (0: off)",
+    )
     starts: int = setting(
         2, lo=0, hi=256, doc="evenly_spaced: start lines per interface (0: edge lines only)"
     )
@@ -175,6 +183,7 @@ def slice_settings(settings: Settings, print_settings):
         end_reach=tp.end_reach_widths,
         end_overhang=tp.end_overhang_widths,
         end_gap_weight=tp.end_gap_weight,
+        through_gap_weight=tp.through_gap_weight,
     )
 
 

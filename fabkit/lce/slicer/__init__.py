@@ -35,8 +35,12 @@ Method (farthest-point streamline placement on a distance raster):
   `edge` of it may run on beside it, until within `stop * d` of another path -- `ends`;
 - with `fill_width` > 0 the gaps still at least that many line widths wide then get short
   streamlines, each kept when the gap it covers outweighs the overlap it makes -- `fill`;
-- paths are simplified (Douglas-Peucker, `tolerance`) and ordered greedily by nearest end, with
-  reversal, to keep travel short -- `ordering`;
+- paths are simplified (Douglas-Peucker, `tolerance`); a staggered layer whose lines would mostly
+  lie on the first layer's (`_repeats`: seeds moved along lines that the director varies across only
+  start the same streamlines) is seeded beside the first layer's lines instead; with distinct layers
+  and `through_gap_weight` > 0 the ends near holes through every layer are placed once more, a gap
+  cell empty in every other layer gaining 1 + that weight as much (`placement.through_ends`);
+- paths are ordered greedily by nearest end, with reversal, to keep travel short -- `ordering`;
 - the slices that do not depend on each other (method 'auto''s candidates, each with its second
   staggered layer sliced ahead where that layer does not depend on the first, and the other
   staggered layers) run in up to `workers` forked processes, with the same results as in one
@@ -54,7 +58,7 @@ import time
 from dataclasses import dataclass, replace
 
 from fabkit.lce.slicer.ordering import order_paths, stack_layers
-from fabkit.lce.slicer.placement import place, place_from, place_streamlines
+from fabkit.lce.slicer.placement import place, place_from, place_streamlines, through_ends
 from fabkit.lce.slicer.polyline import even_points, path_length, resample, simplify
 from fabkit.lce.slicer.seeding import edge_seeds, shift_seeds
 from fabkit.lce.slicer.tracing import director_table, trace
@@ -129,6 +133,7 @@ class SliceSettings:
     end_reach: float = 0.0  # line ends moved by up to this many d to lower the objective (`ends`; 0: off)
     end_overhang: float = 0.0  # those ends may print up to this many d past the outline (0.5: centre on it)
     end_gap_weight: float = 1.0  # a gap cell closed counts this much over the objective's (`ends`, `fill`)
+    through_gap_weight: float = 0.0  # and 1 + this much where every other distinct layer is empty too
     fill_width: float = 0.0  # gaps at least this many d wide get short lines (`fill`; 0: off)
     fill_length: float = 1.0  # those lines at least this many d long
 
@@ -177,6 +182,8 @@ def slice_field(fld, cfg: SliceSettings, progress=None) -> Toolpaths:
                 distinct.append([simplify(p, cfg.tolerance) for p in raw])
                 rounds += more
                 _tell(progress, cfg, distinct, t0)
+    if cfg.through_gap_weight > 0 and cfg.end_reach > 0 and len(distinct) > 1:
+        distinct = through_ends(fld, cfg, distinct)
     layers = stack_layers(distinct, cfg.layers, cfg.layer_mode, fld.domain.bounds[:2])
     ok = any(layers)
     return Toolpaths(
@@ -346,22 +353,23 @@ def n_distinct(cfg) -> int:
 
 def _staggered(fld, cfg, phase, first, base=None, ahead=None):
     """One staggered layer: the method's seeds moved by `phase` spacings along the outline and the
-    interfaces; where that moves no line (lines along the interfaces) and the front ends its lines by
-    the gap width, the front's candidates moved by `phase` of their spacing along their parents (with
-    the nearest-line ends those layers stack their overlaps: A- 1.3 % in every layer); otherwise
-    seeds `phase` spacings beside `first`. `base`: (rounds, first lines) of the layer `first` was
-    sliced from (`place_from`), or None; `ahead`: the moved layer sliced already (`_ahead`), or None."""
+    interfaces; where that gives the first layer's lines again (`_repeats`) and the front ends its
+    lines by the gap width, the front's candidates moved by `phase` of their spacing along their
+    parents (with the nearest-line ends those layers stack their overlaps: A- 1.3 % in every layer);
+    where that repeats them too, seeds `phase` spacings beside `first`. `base`: (rounds, first
+    lines) of the layer `first` was sliced from (`place_from`), or None; `ahead`: the moved layer
+    sliced already (`_ahead`), or None."""
     from fabkit.lce.slicer.seeding import has_line_seeds
 
     moved = replace(cfg, phase=phase)
     if has_line_seeds(fld, cfg):
         front = ahead is not None and ahead[0] == "front"  # the same first lines, known already
         raw, rounds = (None, base[0]) if front else _moved_layer(fld, moved, base, ahead and ahead[1:])
-        if raw is not None and not _same_lines(raw, first, cfg.tolerance):
+        if raw is not None and not _repeats(raw, first, cfg.line_width):
             return raw, rounds
         if cfg.method == "evenly_spaced" and cfg.gap > 0:  # the same first lines: move the candidates
             raw, more = ahead[1:] if front else place(fld, replace(moved, front_phase=phase))
-            if not _same_lines(raw, first, cfg.tolerance):
+            if not _repeats(raw, first, cfg.line_width):
                 return raw, rounds + more
     return place(fld, moved, initial_seeds=shift_seeds(_beside_what(first, cfg), cfg.line_width, phase))
 
@@ -388,9 +396,21 @@ def _beside_what(first, cfg):
     return [max(first, key=path_length)] if cfg.method == "evenly_spaced" and first else first
 
 
-def _same_lines(raw, first, tolerance):
+def _repeats(raw, first, d, tol=0.1, share=0.5):
+    """Whether more than `share` of the paths `raw` (by length, points a line width apart) lies within
+    `tol` line widths of the paths `first`: that layer would print the first's lines again, its gaps
+    and overlaps over the first's. Seeds moved along the lines of a director that varies only across
+    them start the same streamlines (the lines beside a straight fold line), so moving the seeds does
+    not always move the lines."""
     import numpy as np
+    import shapely
 
-    new = [simplify(p, tolerance) for p in raw]
-    same = (a.shape == b.shape and np.allclose(a, b) for a, b in zip(new, first))
-    return len(new) == len(first) and all(same)
+    pts = [resample(p, d) for p in raw if len(p) > 1]
+    chunks = [p[i : i + 17] for p in first if len(p) > 1 for i in range(0, len(p) - 1, 16)]
+    if not pts or not chunks:
+        return not pts
+    pts = np.vstack(pts)
+    which = np.repeat(np.arange(len(chunks)), [len(c) for c in chunks])
+    tree = shapely.STRtree(shapely.linestrings(np.vstack(chunks), indices=which))
+    near = tree.query(shapely.points(pts), predicate="dwithin", distance=tol * d)[0]
+    return len(np.unique(near)) > share * len(pts)

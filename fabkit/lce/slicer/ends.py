@@ -36,6 +36,7 @@ class _Counts:
         from fabkit.lce import path_quality
 
         self.count, self.inside, _ = path_quality.band_counts(domain, paths, d, grid)
+        self.boost = np.zeros((0, 0))  # tune_ends' `boost`: none
         self.h = grid * d
         self.x0, self.y0 = domain.bounds[:2]
         self.r = 0.5 * d
@@ -217,7 +218,7 @@ def _tune_end(counts, path, ext, gain, cost, trim, keep, keep_cover=True):
     fixed = _fixed_points(c, s, lo, len(path), moving, ds, counts.r)
     k = _move_end(
         counts.count, counts.inside, counts.x0, counts.y0, counts.h, counts.r,
-        moving, u, fixed, L, gain, cost, keep_cover,
+        moving, u, fixed, L, gain, cost, keep_cover, counts.boost,
     )  # fmt: skip
     if k < 0:
         return None
@@ -234,10 +235,11 @@ def _first_near(pts, cx, cy, r2):
 
 
 @njit(cache=True)
-def _move_end(count, inside, x0, y0, h, r, moving, u, fixed, L, gain, cost, keep_cover):
+def _move_end(count, inside, x0, y0, h, r, moving, u, fixed, L, gain, cost, keep_cover, boost):
     """Index k of the end position moving[k] (arc length u[k]) with the lowest cost, the count raster
     updated for it; -1 when none gains half a cell. A cell within r of the end's points is covered
-    once the end passes its first point within r; `fixed` are the points of the part that stays."""
+    once the end passes its first point within r; `fixed` are the points of the part that stays; a
+    gap cell's gain is scaled by 1 + boost[cell] (boost empty: by 1)."""
     ny, nx = count.shape
     j0 = max(int(math.floor((moving[:, 0].min() - r - x0) / h)), 0)
     j1 = min(int(math.ceil((moving[:, 0].max() + r - x0) / h)), nx)
@@ -257,7 +259,9 @@ def _move_end(count, inside, x0, y0, h, r, moving, u, fixed, L, gain, cost, keep
             if k0 < 0 or fx or not inside[i, j]:
                 continue
             own = u[k0] <= L
-            w = -gain if count[i, j] - own <= 0 else cost  # a gap closed (gain) or an overlap made (cost)
+            w = cost  # an overlap made (cost) or a gap closed (gain)
+            if count[i, j] - own <= 0:
+                w = -gain * (1.0 + boost[i, j]) if boost.size else -gain
             bins[k0] += w
             if own:
                 now += w
@@ -301,6 +305,7 @@ def tune_ends(
     keep_cover=True,
     which=None,
     slide=(),
+    boost=None,
 ):
     """The paths with their open ends moved (see module doc): each extended along the director by at
     most `reach` or trimmed by at most `trim` (mm), never below half its length nor `min_length` plus
@@ -310,13 +315,16 @@ def tune_ends(
     benchmarks/bench_toolpath.py --tradeoff). `which`: the indices of the paths whose ends move (None:
     every path). `slide` (angle rad, clearance mm): an end that meets the outline of `poly` may run on
     along it where the director is within that angle of it, until it comes within that clearance of
-    another path (`_slid`; (): never)."""
+    another path (`_slid`; (): never). `boost`: a gap cell closed gains 1 + boost[cell] times as much
+    (an array on the raster of path_quality.band_counts(fld.domain, ..., d, grid); None: 1 everywhere)."""
     paths = [np.asarray(p, float) for p in paths]
     some = range(len(paths)) if which is None else which
     open_ = [k for k in some if len(paths[k]) >= 2 and math.hypot(*(paths[k][0] - paths[k][-1])) > 0.25 * d]
     if not open_:
         return paths
     counts = _Counts(fld.domain, paths, d, grid)
+    if boost is not None:
+        counts.boost = np.asarray(boost, float)
     gain, cost = weights(counts)
     gain *= ratio
     for side in (1, 0):  # last ends, then first ends (the paths reversed)

@@ -213,6 +213,44 @@ def _tuned(fld, canvas, cfg, paths, min_length, which=None):
     )
 
 
+def through_ends(fld, cfg, layers):
+    """The distinct layers with their line ends placed once more, one layer after the other (`_tuned`'s
+    pass), where a gap cell closed that every other layer leaves empty gains 1 + `through_gap_weight`
+    times as much: a hole through the whole sheet, which each layer's own objective does not see (the
+    lines beside a fold line can meet tip to tip at the same places in every layer). Only the paths
+    with an end within reach of such a hole move; those that do are simplified again."""
+    from scipy.spatial import cKDTree
+
+    from fabkit.lce.path_quality import band_counts
+    from fabkit.lce.slicer.polyline import simplify
+
+    d, reach, grid = cfg.line_width, cfg.end_reach * cfg.line_width, 0.125  # tune_ends' raster
+    bound, rule = end_bound(fld, cfg), end_rule(cfg)
+    x0, y0 = fld.domain.bounds[:2]
+    layers = [list(lay) for lay in layers]
+    counts = [band_counts(fld.domain, lay, d, grid)[:2] for lay in layers]
+    empty, inside = [c == 0 for c, _ in counts], counts[0][1]
+    for k, lay in enumerate(layers):
+        others = np.logical_and.reduce([e for j, e in enumerate(empty) if j != k]) & inside
+        holes = np.argwhere(others & empty[k])
+        ends = [(i, p[e]) for i, p in enumerate(lay) for e in (0, -1) if len(p) >= 2]
+        if not len(holes) or not ends:
+            continue
+        tree = cKDTree((holes[:, ::-1] + 0.5) * grid * d + (x0, y0))
+        dist = tree.query(np.array([q for _, q in ends]), distance_upper_bound=reach + d)[0]
+        which = sorted({i for (i, _), r in zip(ends, dist) if np.isfinite(r)})
+        if not which:
+            continue
+        boost = cfg.through_gap_weight * others
+        moved = tune_ends(fld, bound, lay, d, cfg.step, reach, reach, cfg.min_length, grid, which=which,
+                          boost=boost, **rule)  # fmt: skip
+        for i in which:
+            if not np.array_equal(moved[i], lay[i]):
+                lay[i] = simplify(moved[i], cfg.tolerance)
+        empty[k] = band_counts(fld.domain, lay, d, grid)[0] == 0
+    return layers
+
+
 def end_bound(fld, cfg, inset=None):
     """Where the ends pass may take the line ends: the outline inset so that the printed line reaches
     at most `end_overhang` line widths past it (`inset`: the slicer's inset outline, when the ends

@@ -322,7 +322,8 @@ def pattern_fields():
     fields.append(("radial_r3.5", lambda: imported("radial", 3.5)))
     fields.append(("rect_30deg", uniform_rectangle))
     # strips of other widths and lengths (flank width w, length L in mm)
-    for cls, w, length in (("S+", 8.0, 24.0), ("S-", 3.0, 15.0), ("A+", 3.0, 20.0), ("A+", 6.0, 15.0)):
+    sizes = (("S+", 8.0, 24.0), ("S-", 3.0, 15.0), ("S-", 3.0, 8.0), ("A+", 3.0, 20.0), ("A+", 6.0, 15.0))
+    for cls, w, length in sizes:
         fields.append((f"{cls}_w{w:g}_L{length:g}", lambda c=cls, w=w, n=length: strip(c, w, n)))
     fields += [(k, lambda k=k: analytic_disk(k)) for k in ("minus_half", "spiral45")]
     fields.append(("fan", fan_rectangle))

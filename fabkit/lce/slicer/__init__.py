@@ -398,19 +398,18 @@ def _beside_what(first, cfg):
 
 def _repeats(raw, first, d, tol=0.1, share=0.5):
     """Whether more than `share` of the paths `raw` (by length, points a line width apart) lies within
-    `tol` line widths of the paths `first`: that layer would print the first's lines again, its gaps
-    and overlaps over the first's. Seeds moved along the lines of a director that varies only across
-    them start the same streamlines (the lines beside a straight fold line), so moving the seeds does
-    not always move the lines."""
+    `tol` line widths of the points of the paths `first` (tol apart: a point on them is within tol / 2
+    of one): that layer would print the first's lines again, its gaps and overlaps over the first's.
+    Seeds moved along the lines of a director that varies only across them start the same
+    streamlines (the lines beside a straight fold line), so moving the seeds does not always move
+    the lines."""
     import numpy as np
-    import shapely
+    from scipy.spatial import cKDTree
 
     pts = [resample(p, d) for p in raw if len(p) > 1]
-    chunks = [p[i : i + 17] for p in first if len(p) > 1 for i in range(0, len(p) - 1, 16)]
-    if not pts or not chunks:
+    ref = [resample(p, tol * d) for p in first if len(p) > 1]
+    if not pts or not ref:
         return not pts
-    pts = np.vstack(pts)
-    which = np.repeat(np.arange(len(chunks)), [len(c) for c in chunks])
-    tree = shapely.STRtree(shapely.linestrings(np.vstack(chunks), indices=which))
-    near = tree.query(shapely.points(pts), predicate="dwithin", distance=tol * d)[0]
-    return len(np.unique(near)) > share * len(pts)
+    tree = cKDTree(np.vstack(ref), balanced_tree=False, compact_nodes=False)  # built once, queried once
+    dist = tree.query(np.vstack(pts), distance_upper_bound=tol * d)[0]
+    return bool(np.mean(np.isfinite(dist)) > share)

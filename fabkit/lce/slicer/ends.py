@@ -28,7 +28,7 @@ from fabkit.lce.slicer.seeding import outline_rings
 from fabkit.lce.slicer.tracing import trace
 
 
-class _Counts:
+class Counts:
     """Distinct paths within d/2 of every cell centre of a raster over the shape, and the inside mask
     (path_quality.band_counts)."""
 
@@ -306,6 +306,7 @@ def tune_ends(
     which=None,
     slide=(),
     boost=None,
+    counts=None,
 ):
     """The paths with their open ends moved (see module doc): each extended along the director by at
     most `reach` or trimmed by at most `trim` (mm), never below half its length nor `min_length` plus
@@ -316,15 +317,15 @@ def tune_ends(
     every path). `slide` (angle rad, clearance mm): an end that meets the outline of `poly` may run on
     along it where the director is within that angle of it, until it comes within that clearance of
     another path (`_slid`; (): never). `boost`: a gap cell closed gains 1 + boost[cell] times as much
-    (an array on the raster of path_quality.band_counts(fld.domain, ..., d, grid); None: 1 everywhere)."""
+    (an array on the raster of path_quality.band_counts(fld.domain, ..., d, grid); None: 1 everywhere).
+    `counts`: the paths' `Counts` on that raster, when known (updated in place as the ends move)."""
     paths = [np.asarray(p, float) for p in paths]
     some = range(len(paths)) if which is None else which
     open_ = [k for k in some if len(paths[k]) >= 2 and math.hypot(*(paths[k][0] - paths[k][-1])) > 0.25 * d]
     if not open_:
         return paths
-    counts = _Counts(fld.domain, paths, d, grid)
-    if boost is not None:
-        counts.boost = np.asarray(boost, float)
+    counts = Counts(fld.domain, paths, d, grid) if counts is None else counts
+    counts.boost = np.zeros((0, 0)) if boost is None else np.asarray(boost, float)
     gain, cost = weights(counts)
     gain *= ratio
     for side in (1, 0):  # last ends, then first ends (the paths reversed)

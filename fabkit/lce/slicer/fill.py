@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fabkit.lce.slicer.ends import _Counts, weights
+from fabkit.lce.slicer.ends import Counts, weights
 from fabkit.lce.slicer.polyline import path_length
 from fabkit.lce.slicer.raster import DistanceRaster
 from fabkit.lce.slicer.tracing import Halt, inside, trace
@@ -29,7 +29,7 @@ def gap_lines(fld, poly, paths, d, step, stop, width, min_length, grid=0.125, ra
     from fabkit.lce.slicer.placement import cut  # placement calls this module
     from fabkit.lce.slicer.seeding import _maxima
 
-    counts = _Counts(fld.domain, paths, d, grid)
+    counts = Counts(fld.domain, paths, d, grid)
     h = counts.h
     empty = counts.inside & (counts.count == 0)
     half = distance_transform_edt(empty) * h  # half the width of the gap at each empty cell

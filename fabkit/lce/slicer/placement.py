@@ -221,33 +221,31 @@ def through_ends(fld, cfg, layers):
     with an end within reach of such a hole move; those that do are simplified again."""
     from scipy.spatial import cKDTree
 
-    from fabkit.lce.path_quality import band_counts
+    from fabkit.lce.slicer.ends import Counts
     from fabkit.lce.slicer.polyline import simplify
 
     d, reach, grid = cfg.line_width, cfg.end_reach * cfg.line_width, 0.125  # tune_ends' raster
     bound, rule = end_bound(fld, cfg), end_rule(cfg)
-    x0, y0 = fld.domain.bounds[:2]
     layers = [list(lay) for lay in layers]
-    counts = [band_counts(fld.domain, lay, d, grid)[:2] for lay in layers]
-    empty, inside = [c == 0 for c, _ in counts], counts[0][1]
+    counts = [Counts(fld.domain, lay, d, grid) for lay in layers]  # kept up to date by tune_ends
+    inside, h, x0, y0 = counts[0].inside, counts[0].h, counts[0].x0, counts[0].y0
     for k, lay in enumerate(layers):
-        others = np.logical_and.reduce([e for j, e in enumerate(empty) if j != k]) & inside
-        holes = np.argwhere(others & empty[k])
+        others = np.logical_and.reduce([c.count == 0 for j, c in enumerate(counts) if j != k]) & inside
+        holes = np.argwhere(others & (counts[k].count == 0))
         ends = [(i, p[e]) for i, p in enumerate(lay) for e in (0, -1) if len(p) >= 2]
         if not len(holes) or not ends:
             continue
-        tree = cKDTree((holes[:, ::-1] + 0.5) * grid * d + (x0, y0))
-        dist = tree.query(np.array([q for _, q in ends]), distance_upper_bound=reach + d)[0]
+        # an end moves by the reach at most and prints half a width round it
+        tree = cKDTree((holes[:, ::-1] + 0.5) * h + (x0, y0))
+        dist = tree.query(np.array([q for _, q in ends]), distance_upper_bound=reach + 0.5 * d)[0]
         which = sorted({i for (i, _), r in zip(ends, dist) if np.isfinite(r)})
         if not which:
             continue
-        boost = cfg.through_gap_weight * others
         moved = tune_ends(fld, bound, lay, d, cfg.step, reach, reach, cfg.min_length, grid, which=which,
-                          boost=boost, **rule)  # fmt: skip
+                          boost=cfg.through_gap_weight * others, counts=counts[k], **rule)  # fmt: skip
         for i in which:
             if not np.array_equal(moved[i], lay[i]):
                 lay[i] = simplify(moved[i], cfg.tolerance)
-        empty[k] = band_counts(fld.domain, lay, d, grid)[0] == 0
     return layers
 
 

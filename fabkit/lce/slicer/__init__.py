@@ -367,7 +367,7 @@ def _staggered(fld, cfg, phase, first, base=None, ahead=None):
         raw, rounds = (None, base[0]) if front else _moved_layer(fld, moved, base, ahead and ahead[1:])
         if raw is not None and not _repeats(raw, first, cfg.line_width):
             return raw, rounds
-        if cfg.method == "evenly_spaced" and cfg.gap > 0:  # the same first lines: move the candidates
+        if cfg.method == "evenly_spaced" and cfg.gap > 0:  # the first lines again: move the candidates
             raw, more = ahead[1:] if front else place(fld, replace(moved, front_phase=phase))
             if not _repeats(raw, first, cfg.line_width):
                 return raw, rounds + more

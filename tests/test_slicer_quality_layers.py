@@ -18,8 +18,12 @@ from fabkit.lce.slicer.placement import through_ends
 D = 0.2
 
 
+def _row(x0, x1, y, n=41):
+    return np.column_stack([np.linspace(x0, x1, n), np.full(n, y)])
+
+
 def _rows(offset=0.0, x0=0.0):
-    return [np.column_stack([np.linspace(x0, x0 + 6, 61), np.full(61, k * D + offset)]) for k in range(5)]
+    return [_row(x0, x0 + 6, k * D + offset, 61) for k in range(5)]
 
 
 def test_a_layer_repeats_another_only_where_most_of_it_lies_on_its_lines():
@@ -77,7 +81,7 @@ def _split_rows(gap_at=None):
     for k in range(5):
         y = 0.9 * k * D
         xs = [(0.1, 5.9)] if gap_at is None else [(0.1, gap_at - 0.15), (gap_at + 0.15, 5.9)]
-        out += [np.column_stack([np.linspace(a, b, 41), np.full(41, y)]) for a, b in xs]
+        out += [_row(a, b, y) for a, b in xs]
     return out
 
 

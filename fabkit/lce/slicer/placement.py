@@ -9,10 +9,10 @@ from dataclasses import replace
 import numpy as np
 
 from fabkit.lce.slicer import seeding
-from fabkit.lce.slicer.ends import tune_ends
+from fabkit.lce.slicer.ends import Counts, tune_ends
 from fabkit.lce.slicer.fill import gap_lines
 from fabkit.lce.slicer.ordering import join_loops
-from fabkit.lce.slicer.polyline import path_length
+from fabkit.lce.slicer.polyline import path_length, simplify
 from fabkit.lce.slicer.raster import DistanceRaster, outline_distance
 from fabkit.lce.slicer.tracing import Halt, Steer, inside, near, trace
 from fabkit.parameters import ParameterError
@@ -220,9 +220,6 @@ def through_ends(fld, cfg, layers):
     lines beside a fold line can meet tip to tip at the same places in every layer). Only the paths
     with an end within reach of such a hole move; those that do are simplified again."""
     from scipy.spatial import cKDTree
-
-    from fabkit.lce.slicer.ends import Counts
-    from fabkit.lce.slicer.polyline import simplify
 
     d, reach, grid = cfg.line_width, cfg.end_reach * cfg.line_width, 0.125  # tune_ends' raster
     bound, rule = end_bound(fld, cfg), end_rule(cfg)

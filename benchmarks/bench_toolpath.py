@@ -3,9 +3,10 @@
 point-to-segment distances on an offset grid, not the slicer's bookkeeping nor path_quality).
 
     python benchmarks/bench_toolpath.py [--quick
-        | --patterns [--alternate] [--auto] [CASE ...] [KEY=VALUE ...] | --tradeoff [CASE ...]]
+        | --patterns [--alternate] [--auto] [CASE ...] [KEY=VALUE ...] | --tradeoff [CASE ...] | --cli]
 
-(--auto: the default method only; KEY=VALUE: toolpath settings for every row)
+(--auto: the default method only; KEY=VALUE: toolpath settings for every row; --cli: the toolpath
+stage of the shipped LCE recipes, seconds per layer, as `fabkit run` takes it)
 
 Prints: the figures against the targets and Vector Slicer (default method and the
 evenly_spaced front), the whole S+ recipe time
@@ -407,6 +408,36 @@ def tradeoff_table(cases=None):
         print(f"  lowest objective on the curve: {best[0]:.5f} ({best[1]})", flush=True)
 
 
+CLI_RECIPES = ("lce_s_plus", "lce_s_minus", "lce_a_plus", "lce_a_minus", "lce_gripper")
+CLI_TARGET = {"lce_gripper": 3.0}  # s per layer; the strips 1 s
+
+
+def cli_table():
+    """The toolpath stage of each shipped LCE recipe as the CLI runs it (`fabkit run --only
+    director,toolpath`, a fresh process each: imports done, the compiled kernels loaded from their
+    cache inside the stage): its seconds per layer from summary.json, with the previews and without
+    (toolpath.plot=false), against the targets."""
+    import json
+    import subprocess
+
+    from fabkit import spec
+
+    print("\nwhole CLI: the toolpath stage of the shipped recipes, seconds per layer (fresh process each)")
+    print(f"{'recipe':<14} {'layers':>6} {'s/layer':>8} {'no PNGs':>8} {'target':>7}")
+    for name in CLI_RECIPES:
+        recipe = spec.load_recipe(ROOT / "recipes" / f"{name}.yaml")
+        layers = recipe.settings("print").layers
+        run = [sys.executable, "-m", "fabkit", "run", str(ROOT / "recipes" / f"{name}.yaml"), "--quiet"]
+        per = []
+        for extra in ([], ["--set", "toolpath.plot=false"]):
+            with tempfile.TemporaryDirectory() as tmp:
+                subprocess.run([*run, "--only", "director,toolpath", "--out", tmp, *extra], check=True)
+                summary = json.loads((Path(tmp) / name / "summary.json").read_text())
+            per.append(summary["stages"]["toolpath"]["seconds"] / layers)
+        target = CLI_TARGET.get(name, 1.0)
+        print(f"{name:<14} {layers:6d} {per[0]:8.2f} {per[1]:8.2f} {target:7.1f}", flush=True)
+
+
 def main(quick=False):
     fld = strip("S+")
     band = lambda x, y: np.abs(y) >= 4.0  # the 1 mm bands next to the free edges y = +-5
@@ -459,7 +490,9 @@ def main(quick=False):
 
 
 if __name__ == "__main__":
-    if "--tradeoff" in sys.argv:
+    if "--cli" in sys.argv:
+        cli_table()
+    elif "--tradeoff" in sys.argv:
         tradeoff_table(sys.argv[sys.argv.index("--tradeoff") + 1 :])
     elif "--patterns" in sys.argv:
         args = sys.argv[sys.argv.index("--patterns") + 1 :]

@@ -7,13 +7,18 @@ from pathlib import Path
 import numpy as np
 
 
-def figure(w=6.0, h=4.5):
+def pyplot():
+    """matplotlib.pyplot on the Agg backend (imported at the first call)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    return plt.figure(figsize=(w, h), dpi=110)
+    return plt
+
+
+def figure(w=6.0, h=4.5):
+    return pyplot().figure(figsize=(w, h), dpi=110)
 
 
 def save(fig, path: Path) -> str:

@@ -187,41 +187,50 @@ def slice_settings(settings: Settings, print_settings):
     )
 
 
-def _defect_maps(ctx, fld, paths, counts, q, cell):
-    """paths_layer<k>_defects.png (gaps, overlaps, angle error) and paths_defects_all.png (empty
-    and overlapped in every layer, orange where some layer only is empty)."""
+def _previews(ctx, fld, paths, q, counts, cell, workers):
+    """paths_layer<k>.png (the paths in print order), paths_layer<k>_defects.png (gaps, overlaps,
+    angle error) and paths_defects_all.png (empty and overlapped in every layer, orange where some
+    layer only is empty), drawn in up to `workers` processes (the slicer's pool: forked, the same
+    files as in one)."""
     import numpy as np
 
-    from fabkit.io.plots_paths import UNION_LABELS, defect_image, plot_defects
+    from fabkit.io import plots_paths as pp
+    from fabkit.io.plots import pyplot
     from fabkit.lce.path_quality import segment_errors, stack_masks
+    from fabkit.lce.slicer.workers import Pool, worth_forking
 
-    x0, y0 = fld.domain.bounds[:2]
-    ny, nx = counts[0][0].shape
-    extent = (x0, x0 + nx * cell, y0, y0 + ny * cell)
-    files = []
+    name, jobs, maps = ctx.recipe.name, [], []
     for k, (lay, (count, inside, _)) in enumerate(zip(paths.layers, counts)):
         lq = q["layers"][k]
+        figures = f"overlap {100 * lq['overlap']:.1f} %, angle error {lq['mean_angle_error_deg']:.2f} deg"
+        title = f"{name} layer {k + 1}: {len(lay)} paths, coverage {100 * lq['coverage']:.1f} %, {figures}"
+        out = ctx.out / f"paths_layer{k + 1}.png"
+        jobs.append((pp.plot_layer, (out, fld.domain, lay, fld.interfaces, title)))
         seg, err = segment_errors(fld, lay)
-        title = (
-            f"{ctx.recipe.name} layer {k + 1}: gaps {100 * (1 - lq['coverage']):.1f} %, "
-            f"overlap {100 * lq['overlap']:.1f} %, angle error {lq['mean_angle_error_deg']:.2f} deg"
-        )
-        img = defect_image(count, inside)
-        name = f"paths_layer{k + 1}_defects.png"
-        files.append(plot_defects(ctx.out / name, fld.domain, img, extent, seg, np.degrees(err), title))
+        title = f"{name} layer {k + 1}: gaps {100 * (1 - lq['coverage']):.1f} %, {figures}"
+        out = ctx.out / f"paths_layer{k + 1}_defects.png"
+        classes = pp.defect_classes(count, inside)
+        maps.append((pp.plot_defects, (out, fld.domain, classes, cell, seg, np.degrees(err), title)))
     inside = counts[0][1]
     empty_any = np.logical_or.reduce([c[0] == 0 for c in counts])
     empty_all, over_all = stack_masks(counts)
     union = np.where(empty_all, 0, np.where(over_all, 2, 1))
     title = (
-        f"{ctx.recipe.name}, all {len(paths.layers)} layers: empty in every layer "
+        f"{name}, all {len(paths.layers)} layers: empty in every layer "
         f"{100 * q['empty_all_layers']:.2f} %,\noverlapped in every layer "
         f"{100 * q['overlap_all_layers']:.2f} %"
     )
-    img = defect_image(union, inside, empty_any)
-    name = "paths_defects_all.png"
-    files.append(plot_defects(ctx.out / name, fld.domain, img, extent, title=title, labels=UNION_LABELS))
-    return files
+    classes = pp.defect_classes(union, inside, empty_any)
+    out = ctx.out / "paths_defects_all.png"
+    maps.append((pp.plot_defects, (out, fld.domain, classes, cell, None, None, title, pp.UNION_LABELS)))
+    pyplot()  # imported before the fork: the workers inherit it
+    with Pool(fld, workers if worth_forking(fld, paths.line_width) else 1) as pool:
+        return pool.map(_draw, jobs + maps)
+
+
+def _draw(_fld, plot, args):
+    """A pool job: one preview (`plot(*args)`); returns its file name."""
+    return plot(*args)
 
 
 def prefixed(progress, stage: str):
@@ -260,18 +269,7 @@ def run(ctx: Run, settings: Settings) -> StageResult:
         )
     )
     if tp.plot:
-        from fabkit.io.plots_paths import plot_layer
-
-        for k, lay in enumerate(paths.layers):
-            lq = q["layers"][k]
-            title = (
-                f"{ctx.recipe.name} layer {k + 1}: {len(lay)} paths, coverage {100 * lq['coverage']:.1f} %, "
-                f"overlap {100 * lq['overlap']:.1f} %, angle error {lq['mean_angle_error_deg']:.2f} deg"
-            )
-            files.append(
-                plot_layer(ctx.out / f"paths_layer{k + 1}.png", fld.domain, lay, fld.interfaces, title)
-            )
-        files += _defect_maps(ctx, fld, paths, counts, q, tp.quality_grid * d)
+        files += _previews(ctx, fld, paths, q, counts, tp.quality_grid * d, paths.settings.workers)
     summary = {
         "toolpath": {
             "distinct_layers": len({path_quality._geometry_key(lay) for lay in paths.layers}),

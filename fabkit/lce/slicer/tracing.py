@@ -20,6 +20,7 @@ from numba import njit
 
 from fabkit.lce.slicer.raster import _gradient, _sample
 
+TABLE_CHUNK = 1 << 16  # nodes of the director table evaluated at a time
 MAX_NODES = 8_000_000  # nodes of one director table (two float64 components: 128 MB)
 
 
@@ -48,9 +49,13 @@ class DirectorTable:
         self.j0, self.i0 = math.floor((x0 - pad) * per_mm), math.floor((y0 - pad) * per_mm)
         j = np.arange(self.j0, math.ceil((x1 + pad) * per_mm) + 2)
         i = np.arange(self.i0, math.ceil((y1 + pad) * per_mm) + 2)
-        X, Y = np.meshgrid(j / self.per_mm, i / self.per_mm)
-        psi = np.asarray(fld.angle(X, Y), float)
-        self.n = np.stack([np.cos(psi), np.sin(psi)], axis=-1)  # (ny, nx, 2): a node in one cache line
+        x = j / self.per_mm
+        self.n = np.empty((len(i), len(j), 2))  # (ny, nx, 2): a node in one cache line
+        rows = max(1, TABLE_CHUNK // len(j))  # a few rows at a time: the temporaries stay in cache
+        for r in range(0, len(i), rows):
+            X, Y = np.meshgrid(x, i[r : r + rows] / self.per_mm)
+            psi = np.asarray(fld.angle(X, Y), float)
+            self.n[r : r + rows, :, 0], self.n[r : r + rows, :, 1] = np.cos(psi), np.sin(psi)
 
 
 _TABLES: dict = {}  # the last few tables, by field angle: every slice of a field shares one

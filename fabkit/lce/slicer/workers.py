@@ -14,6 +14,8 @@ import multiprocessing
 import os
 import signal
 
+from numba import njit
+
 MIN_CELLS = 1000  # a domain of fewer line-width squares slices too fast to be worth a fork
 MIN_FREE = 1.5  # idle cores (this process's own included) needed to fork workers
 
@@ -51,6 +53,21 @@ def _usable(workers: int) -> bool:
         and threading.active_count() == 1  # a fork copies no other thread (nor the locks they hold)
         and "fork" in multiprocessing.get_all_start_methods()
     )
+
+
+@njit(cache=True)
+def _compiled(x):
+    return x + 1
+
+
+def _load_before_fork() -> None:
+    """Load here what every job would otherwise load again in each worker on its first use: numba's
+    compiler, imported at the first call of a compiled function (about 0.5 s), and scipy's spatial and
+    ndimage modules (the slicer imports them where it uses them)."""
+    import scipy.ndimage  # noqa: F401
+    import scipy.spatial  # noqa: F401
+
+    _compiled(0)
 
 
 def _init_worker(fld) -> None:
@@ -110,6 +127,7 @@ class Pool:
         from concurrent.futures import ProcessPoolExecutor
 
         if self._pool is None:
+            _load_before_fork()
             ctx = multiprocessing.get_context("fork")
             n = min(self.workers - 1, cores(), jobs)
             self._pool = ProcessPoolExecutor(

@@ -94,3 +94,21 @@ def test_one_core_a_busy_machine_a_small_shape_or_one_process_runs_here(monkeypa
         release.set()
         other.join()
     assert started == []
+
+
+def test_free_cores_counts_the_processes_running_now_not_the_load_average(monkeypatch):
+    import io
+    import os
+
+    monkeypatch.setattr(workers, "cores", lambda: 4)
+    monkeypatch.setattr(os, "getloadavg", lambda: (3.9, 3.0, 2.0))  # lags: the work has ended
+    monkeypatch.setattr(workers, "open", lambda *a, **k: io.StringIO("3.90 3.00 2.00 1/130 4242\n"), raising=False)
+    assert workers.free_cores() == 4  # only this process runs
+    monkeypatch.setattr(workers, "open", lambda *a, **k: io.StringIO("0.10 0.10 0.10 3/130 4242\n"), raising=False)
+    assert workers.free_cores() == 2  # two others run now
+
+    def unreadable(*a, **k):
+        raise OSError("no /proc here")
+
+    monkeypatch.setattr(workers, "open", unreadable, raising=False)
+    assert workers.free_cores() == pytest.approx(4 - 2.9)  # the load average, this process not counted

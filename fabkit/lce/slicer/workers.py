@@ -31,7 +31,15 @@ def cores() -> int:
 
 
 def free_cores() -> float:
-    """Cores left idle by the other processes (the 1-minute load average), this one not counted."""
+    """Cores not taken by other processes: those running now (/proc/loadavg's count of runnable
+    threads, this one not counted), or where that is not to be had, the 1-minute load average (which
+    lags: for a minute it still counts work that has ended, this process's own earlier stages too)."""
+    try:
+        with open("/proc/loadavg") as f:
+            running = int(f.read().split()[3].split("/")[0])
+        return cores() - max(running - 1, 0)
+    except (OSError, ValueError, IndexError):
+        pass
     try:
         busy = os.getloadavg()[0]
     except OSError:

@@ -66,9 +66,13 @@ def test_the_director_table_in_chunks_is_the_field_at_its_nodes(monkeypatch):
 
 @pytest.fixture
 def every_job_forks(monkeypatch):
+    import threading
+
     monkeypatch.setattr(workers, "MIN_CELLS", 0.0)
     monkeypatch.setattr(workers, "cores", lambda: 2)
     monkeypatch.setattr(workers, "free_cores", lambda: 2.0)
+    # an idle thread an earlier test left (dask's offload thread, after the sweep tests) holds no lock
+    monkeypatch.setattr(threading, "active_count", lambda: 1)
 
 
 def test_previews_drawn_in_worker_processes_are_those_of_one(tmp_path, every_job_forks, monkeypatch):

@@ -1,4 +1,5 @@
-"""Independent slices (method candidates, staggered layers) in forked worker processes.
+"""Independent slices (method candidates, staggered layers) and the toolpath stage's previews in
+forked worker processes.
 
 The field is handed to the workers by fork (its angle is often a closure, which cannot be pickled);
 only the job arguments and results travel through pipes. Anything that keeps the pool from working
@@ -6,7 +7,8 @@ or from paying (no fork, one core, no idle core, already inside a worker process
 running, a worker that dies, a result that does not pickle, an error in a job) falls back to
 running the jobs in this process, so the results never depend on the path taken. Ctrl-C and
 SIGTERM reach the parent, which stops the workers before it unwinds (the workers ignore Ctrl-C and
-die on SIGTERM; they write no files)."""
+die on SIGTERM; the slices write no files, the previews only into the run's staging folder, which
+goes with the run)."""
 
 from __future__ import annotations
 

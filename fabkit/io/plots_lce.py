@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from fabkit.io.common import require_finite
+from fabkit.io.plots import pyplot
 
 
 def _rings(geom):
@@ -26,10 +27,7 @@ def plot_director(
     path, domain, regions, interfaces, centres, directors, seg_length: float, title: str, dpi: int = 150
 ) -> str:
     """centres (n, 2) and unit directors (n, 2) of the segments, each seg_length long (mm)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     from matplotlib.collections import LineCollection
 
     centres, directors = np.asarray(centres, float), np.asarray(directors, float)

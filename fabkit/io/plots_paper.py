@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from fabkit.io.plots import pyplot
 from fabkit.io.svg import COLOURS
 from fabkit.paper.geom import flatten
 
@@ -9,10 +10,7 @@ _PREVIEW = {"marks": "#00a000"}  # pure green is hard to see on white
 
 
 def write_sheet_png(path, sheet, title: str = "", tol: float = 0.05) -> str:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     W, H = sheet.width, sheet.height
     fig, ax = plt.subplots(figsize=(6, 6 * H / W + 0.4), dpi=120)

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-from fabkit.io.plots import save
+from fabkit.io.plots import pyplot, save
 
 
 def _rings(geom):
@@ -21,10 +21,7 @@ def _rings(geom):
 def plot_layer(path: Path, domain, paths, interfaces=(), title: str = "", travel: bool = True) -> str:
     """One layer: outline (black), interfaces (red dashed), paths (colour by print order) and
     travel moves (thin grey)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     from matplotlib.collections import LineCollection
 
     x0, y0, x1, y1 = domain.bounds
@@ -129,10 +126,7 @@ def plot_defects(
     """Defect map: the coverage raster (`defect_classes`, cells `cell` mm from the domain's lower
     left corner) at about screen resolution (`block_colours`) and, when segments are given, a
     second panel with the paths coloured by their angle error against the director (0 to 10 deg)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     from matplotlib.collections import LineCollection
     from matplotlib.patches import Patch
 

@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 
 from fabkit.io.common import write_text
+from fabkit.io.plots import pyplot
 
 
 def _cell(v) -> str:
@@ -28,10 +29,7 @@ def write_table(path: Path, header: list[str], rows: list[list]) -> str:
 def plot_sweep(path: Path, xs, ys, groups, inputs, ykey, log: bool, exponent) -> str:
     """y against the first axis, one line per combination of the other axes; log axes when asked for and
     all values are positive, with the fitted power-law exponent in the legend."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(5.5, 4.0), dpi=120)
     order = []

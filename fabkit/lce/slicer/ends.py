@@ -27,6 +27,9 @@ from fabkit.lce.slicer.polyline import arc_lengths, path_length, points_at
 from fabkit.lce.slicer.seeding import outline_rings
 from fabkit.lce.slicer.tracing import trace
 
+GRID = 0.125  # cell of the count raster the ends pass and the gap fill judge on, in line widths
+NO_BOOST = np.zeros((0, 0))  # `_move_end`'s boost when no gap cell gains more than another
+
 
 class Counts:
     """Distinct paths within d/2 of every cell centre of a raster over the shape, and the inside mask
@@ -36,7 +39,6 @@ class Counts:
         from fabkit.lce import path_quality
 
         self.count, self.inside, _ = path_quality.band_counts(domain, paths, d, grid)
-        self.boost = np.zeros((0, 0))  # tune_ends' `boost`: none
         self.h = grid * d
         self.x0, self.y0 = domain.bounds[:2]
         self.r = 0.5 * d
@@ -201,11 +203,11 @@ def _points_near(part, last, ds, centre, half):
     return out
 
 
-def _tune_end(counts, path, ext, gain, cost, trim, keep, keep_cover=True):
+def _tune_end(counts, path, ext, gain, cost, trim, keep, keep_cover=True, boost=NO_BOOST):
     """The path with its last end moved to the arc length in [L - trim, L + len(ext)] with the lowest
     cost over the cells that change (see module doc), the count raster updated; None when no move
     pays. `keep` is the shortest length the path may be trimmed to; with `keep_cover` no trim opens
-    a gap."""
+    a gap; `boost` as in `_move_end`."""
     c = np.concatenate([path, ext[1:]]) if len(ext) > 1 else path
     s = arc_lengths(c)
     L = s[len(path) - 1]
@@ -218,7 +220,7 @@ def _tune_end(counts, path, ext, gain, cost, trim, keep, keep_cover=True):
     fixed = _fixed_points(c, s, lo, len(path), moving, ds, counts.r)
     k = _move_end(
         counts.count, counts.inside, counts.x0, counts.y0, counts.h, counts.r,
-        moving, u, fixed, L, gain, cost, keep_cover, counts.boost,
+        moving, u, fixed, L, gain, cost, keep_cover, boost,
     )  # fmt: skip
     if k < 0:
         return None
@@ -300,7 +302,7 @@ def tune_ends(
     reach,
     trim,
     min_length,
-    grid=0.125,
+    grid=GRID,
     ratio=1.0,
     keep_cover=True,
     which=None,
@@ -325,7 +327,7 @@ def tune_ends(
     if not open_:
         return paths
     counts = Counts(fld.domain, paths, d, grid) if counts is None else counts
-    counts.boost = np.zeros((0, 0)) if boost is None else np.asarray(boost, float)
+    boost = NO_BOOST if boost is None else np.asarray(boost, float)
     gain, cost = weights(counts)
     gain *= ratio
     for side in (1, 0):  # last ends, then first ends (the paths reversed)
@@ -335,7 +337,7 @@ def tune_ends(
             ext = _slid(fld, poly, list(zip(cur, open_)), ext, step, reach, *slide, paths)
         for k, p, e in zip(open_, cur, ext):
             keep = max(min_length + counts.h, 0.5 * path_length(p))
-            new = _tune_end(counts, p, e, gain, cost, trim, keep, keep_cover)
+            new = _tune_end(counts, p, e, gain, cost, trim, keep, keep_cover, boost)
             if new is not None:
                 paths[k] = new if side else new[::-1]
     return paths

@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from fabkit.lce.slicer.ends import Counts, weights
+from fabkit.lce.slicer.ends import GRID, Counts, weights
 from fabkit.lce.slicer.polyline import path_length
 from fabkit.lce.slicer.raster import DistanceRaster
 from fabkit.lce.slicer.tracing import Halt, inside, trace
 
 
-def gap_lines(fld, poly, paths, d, step, stop, width, min_length, grid=0.125, ratio=1.0):
+def gap_lines(fld, poly, paths, d, step, stop, width, min_length, grid=GRID, ratio=1.0):
     """The short lines filling the gaps of the layer `paths` (see module doc), widest gap first; lines
     traced inside the polygon `poly` (the inset outline); `ratio` scales the weight of a gap cell
     closed. Returns a list of (n, 2) arrays."""

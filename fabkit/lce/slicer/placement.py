@@ -9,7 +9,7 @@ from dataclasses import replace
 import numpy as np
 
 from fabkit.lce.slicer import seeding
-from fabkit.lce.slicer.ends import Counts, tune_ends
+from fabkit.lce.slicer.ends import GRID, Counts, tune_ends
 from fabkit.lce.slicer.fill import gap_lines
 from fabkit.lce.slicer.ordering import join_loops
 from fabkit.lce.slicer.polyline import path_length, simplify
@@ -221,10 +221,10 @@ def through_ends(fld, cfg, layers):
     with an end within reach of such a hole move; those that do are simplified again."""
     from scipy.spatial import cKDTree
 
-    d, reach, grid = cfg.line_width, cfg.end_reach * cfg.line_width, 0.125  # tune_ends' raster
+    d, reach = cfg.line_width, cfg.end_reach * cfg.line_width
     bound, rule = end_bound(fld, cfg), end_rule(cfg)
     layers = [list(lay) for lay in layers]
-    counts = [Counts(fld.domain, lay, d, grid) for lay in layers]  # kept up to date by tune_ends
+    counts = [Counts(fld.domain, lay, d, GRID) for lay in layers]  # kept up to date by tune_ends
     inside, h, x0, y0 = counts[0].inside, counts[0].h, counts[0].x0, counts[0].y0
     for k, lay in enumerate(layers):
         others = np.logical_and.reduce([c.count == 0 for j, c in enumerate(counts) if j != k]) & inside
@@ -238,7 +238,7 @@ def through_ends(fld, cfg, layers):
         which = sorted({i for (i, _), r in zip(ends, dist) if np.isfinite(r)})
         if not which:
             continue
-        moved = tune_ends(fld, bound, lay, d, cfg.step, reach, reach, cfg.min_length, grid, which=which,
+        moved = tune_ends(fld, bound, lay, d, cfg.step, reach, reach, cfg.min_length, which=which,
                           boost=cfg.through_gap_weight * others, counts=counts[k], **rule)  # fmt: skip
         for i in which:
             if not np.array_equal(moved[i], lay[i]):

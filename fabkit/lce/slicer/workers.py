@@ -66,7 +66,7 @@ def _usable(workers: int) -> bool:
 
 
 @njit(cache=True)
-def _compiled(x):
+def _trivial_kernel(x):
     return x + 1
 
 
@@ -77,7 +77,7 @@ def _load_before_fork() -> None:
     import scipy.ndimage  # noqa: F401
     import scipy.spatial  # noqa: F401
 
-    _compiled(0)
+    _trivial_kernel(0)
 
 
 def _init_worker(fld) -> None:
